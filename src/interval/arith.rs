@@ -1,0 +1,495 @@
+//! The interval type and its outward-rounded arithmetic.
+//!
+//! Every operation computes its endpoints in round-to-nearest `f64` and then
+//! moves the lower endpoint one ulp down (`next_down`) and the upper one ulp up
+//! (`next_up`). Round-to-nearest is within half an ulp of the exact result, so
+//! the exact result of every operation on every pair of members lies inside
+//! the returned interval: the enclosure property all bounds in reachguard rest on.
+//! Negation and the midpoint-free set operations (hull, intersection) are exact
+//! and not widened.
+//!
+//! Invariant: `lo <= hi`, neither is NaN, `lo != +inf`, `hi != -inf` (an
+//! interval always contains at least one real number). Unbounded endpoints are
+//! allowed (the result of a division by an interval containing zero).
+
+use std::fmt;
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
+use serde::{Deserialize, Serialize};
+
+/// Why an interval could not be built or an operation has no interval result.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IntervalError {
+    /// An endpoint was NaN.
+    #[error("interval endpoint is NaN")]
+    NaN,
+    /// The lower endpoint exceeds the upper one.
+    #[error("interval lower endpoint {lo} exceeds upper endpoint {hi}")]
+    Inverted {
+        /// Lower endpoint given.
+        lo: f64,
+        /// Upper endpoint given.
+        hi: f64,
+    },
+    /// An interval holding no real number (`[+inf, +inf]` or `[-inf, -inf]`).
+    #[error("interval [{lo}, {hi}] contains no real number")]
+    NoRealMember {
+        /// Lower endpoint given.
+        lo: f64,
+        /// Upper endpoint given.
+        hi: f64,
+    },
+    /// Division by an interval that contains zero.
+    #[error("division by the interval [{lo}, {hi}], which contains zero")]
+    DivisionByZero {
+        /// Lower endpoint of the divisor.
+        lo: f64,
+        /// Upper endpoint of the divisor.
+        hi: f64,
+    },
+    /// Square root of an interval that is entirely negative.
+    #[error("square root of the negative interval [{lo}, {hi}]")]
+    NegativeSqrt {
+        /// Lower endpoint of the argument.
+        lo: f64,
+        /// Upper endpoint of the argument.
+        hi: f64,
+    },
+}
+
+/// A closed interval `[lo, hi]` of real numbers with `f64` endpoints.
+#[derive(Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "[f64; 2]", into = "[f64; 2]")]
+pub struct Interval {
+    lo: f64,
+    hi: f64,
+}
+
+impl TryFrom<[f64; 2]> for Interval {
+    type Error = IntervalError;
+    fn try_from(v: [f64; 2]) -> Result<Self, Self::Error> {
+        Interval::new(v[0], v[1])
+    }
+}
+
+impl From<Interval> for [f64; 2] {
+    fn from(i: Interval) -> Self {
+        [i.lo, i.hi]
+    }
+}
+
+impl fmt::Debug for Interval {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{:e}, {:e}]", self.lo, self.hi)
+    }
+}
+
+impl fmt::Display for Interval {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{}, {}]", self.lo, self.hi)
+    }
+}
+
+/// Largest of the non-NaN values (`f64::max` ignores a NaN operand).
+#[inline(always)]
+fn max4(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    a.max(b).max(c.max(d))
+}
+
+/// Smallest of the non-NaN values.
+#[inline(always)]
+fn min4(a: f64, b: f64, c: f64, d: f64) -> f64 {
+    a.min(b).min(c.min(d))
+}
+
+impl Interval {
+    /// The whole real line `[-inf, +inf]`.
+    pub const ENTIRE: Interval = Interval {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+    };
+    /// The point zero.
+    pub const ZERO: Interval = Interval { lo: 0.0, hi: 0.0 };
+    /// The point one.
+    pub const ONE: Interval = Interval { lo: 1.0, hi: 1.0 };
+    /// `[-1, 1]`, the range of `sin` and `cos`.
+    pub const UNIT: Interval = Interval { lo: -1.0, hi: 1.0 };
+
+    /// The interval `[lo, hi]`; an error when an endpoint is NaN, `lo > hi`,
+    /// or the interval holds no real number.
+    pub fn new(lo: f64, hi: f64) -> Result<Self, IntervalError> {
+        if lo.is_nan() || hi.is_nan() {
+            return Err(IntervalError::NaN);
+        }
+        if lo > hi {
+            return Err(IntervalError::Inverted { lo, hi });
+        }
+        if lo == f64::INFINITY || hi == f64::NEG_INFINITY {
+            return Err(IntervalError::NoRealMember { lo, hi });
+        }
+        Ok(Interval { lo, hi })
+    }
+
+    /// Builds an interval from endpoints already known to satisfy the invariant.
+    #[inline(always)]
+    pub(crate) const fn raw(lo: f64, hi: f64) -> Self {
+        Interval { lo, hi }
+    }
+
+    /// The degenerate interval `[x, x]`. Panics in debug builds on NaN or infinity;
+    /// use [`Interval::new`] for untrusted values.
+    #[inline(always)]
+    pub fn point(x: f64) -> Self {
+        debug_assert!(x.is_finite(), "Interval::point({x})");
+        Interval { lo: x, hi: x }
+    }
+
+    /// The interval `[mid - rad, mid + rad]`, rounded outward; `rad >= 0`.
+    pub fn centered(mid: f64, rad: f64) -> Self {
+        debug_assert!(rad >= 0.0 && mid.is_finite());
+        Interval::raw((mid - rad).next_down(), (mid + rad).next_up())
+    }
+
+    /// The smallest interval holding both `a` and `b` (in either order).
+    #[inline]
+    pub fn hull_of(a: f64, b: f64) -> Self {
+        debug_assert!(a.is_finite() && b.is_finite());
+        Interval::raw(a.min(b), a.max(b))
+    }
+
+    /// Lower endpoint.
+    #[inline(always)]
+    pub fn lo(self) -> f64 {
+        self.lo
+    }
+
+    /// Upper endpoint.
+    #[inline(always)]
+    pub fn hi(self) -> f64 {
+        self.hi
+    }
+
+    /// Whether `x` lies in the interval.
+    #[inline]
+    pub fn contains(self, x: f64) -> bool {
+        self.lo <= x && x <= self.hi
+    }
+
+    /// Whether `other` lies entirely inside `self`.
+    #[inline]
+    pub fn contains_interval(self, other: Interval) -> bool {
+        self.lo <= other.lo && other.hi <= self.hi
+    }
+
+    /// Whether the interval contains zero.
+    #[inline]
+    pub fn contains_zero(self) -> bool {
+        self.lo <= 0.0 && 0.0 <= self.hi
+    }
+
+    /// Whether both endpoints are finite.
+    #[inline]
+    pub fn is_bounded(self) -> bool {
+        self.lo.is_finite() && self.hi.is_finite()
+    }
+
+    /// Whether the interval is a single point.
+    #[inline]
+    pub fn is_point(self) -> bool {
+        self.lo == self.hi
+    }
+
+    /// The smallest interval containing both.
+    #[inline]
+    pub fn hull(self, other: Interval) -> Interval {
+        Interval::raw(self.lo.min(other.lo), self.hi.max(other.hi))
+    }
+
+    /// The intersection, `None` when empty.
+    #[inline]
+    pub fn intersection(self, other: Interval) -> Option<Interval> {
+        let lo = self.lo.max(other.lo);
+        let hi = self.hi.min(other.hi);
+        (lo <= hi).then_some(Interval::raw(lo, hi))
+    }
+
+    /// Whether the two intervals share a point.
+    #[inline]
+    pub fn overlaps(self, other: Interval) -> bool {
+        self.lo <= other.hi && other.lo <= self.hi
+    }
+
+    /// An upper bound of the width `hi - lo`.
+    #[inline]
+    pub fn width(self) -> f64 {
+        (self.hi - self.lo).next_up().max(0.0)
+    }
+
+    /// A midpoint inside the interval (exact halving, no overflow); 0 for the
+    /// whole line, the finite endpoint's neighbourhood for half-lines.
+    #[inline]
+    pub fn mid(self) -> f64 {
+        if self.lo == f64::NEG_INFINITY {
+            if self.hi == f64::INFINITY {
+                0.0
+            } else {
+                f64::MIN
+            }
+        } else if self.hi == f64::INFINITY {
+            f64::MAX
+        } else {
+            let m = 0.5 * self.lo + 0.5 * self.hi;
+            m.clamp(self.lo, self.hi)
+        }
+    }
+
+    /// An upper bound `r` of the radius such that `[mid - r, mid + r]` contains
+    /// the interval, with `mid = self.mid()`.
+    #[inline]
+    pub fn rad(self) -> f64 {
+        let m = self.mid();
+        (m - self.lo).max(self.hi - m).next_up().max(0.0)
+    }
+
+    /// The midpoint and radius of [`Interval::mid`] and [`Interval::rad`].
+    #[inline]
+    pub fn mid_rad(self) -> (f64, f64) {
+        (self.mid(), self.rad())
+    }
+
+    /// The largest absolute value of a member, `max(|lo|, |hi|)` (exact).
+    #[inline]
+    pub fn mag(self) -> f64 {
+        self.lo.abs().max(self.hi.abs())
+    }
+
+    /// The smallest absolute value of a member (exact).
+    #[inline]
+    pub fn mig(self) -> f64 {
+        if self.contains_zero() {
+            0.0
+        } else {
+            self.lo.abs().min(self.hi.abs())
+        }
+    }
+
+    /// The range of `|x|` (exact).
+    #[inline]
+    pub fn abs(self) -> Interval {
+        Interval::raw(self.mig(), self.mag())
+    }
+
+    /// The range of `max(x, y)` (exact).
+    #[inline]
+    pub fn max(self, other: Interval) -> Interval {
+        Interval::raw(self.lo.max(other.lo), self.hi.max(other.hi))
+    }
+
+    /// The range of `min(x, y)` (exact).
+    #[inline]
+    pub fn min(self, other: Interval) -> Interval {
+        Interval::raw(self.lo.min(other.lo), self.hi.min(other.hi))
+    }
+
+    /// The interval widened by `r >= 0` on both sides, rounded outward.
+    #[inline]
+    pub fn inflate(self, r: f64) -> Interval {
+        debug_assert!(r >= 0.0);
+        Interval::raw((self.lo - r).next_down(), (self.hi + r).next_up())
+    }
+
+    /// The range of `x²`, tighter than `x * x` when the interval straddles zero.
+    #[inline]
+    pub fn sqr(self) -> Interval {
+        if self.lo >= 0.0 {
+            Interval::raw((self.lo * self.lo).next_down().max(0.0), (self.hi * self.hi).next_up())
+        } else if self.hi <= 0.0 {
+            Interval::raw((self.hi * self.hi).next_down().max(0.0), (self.lo * self.lo).next_up())
+        } else {
+            let m = self.mag();
+            Interval::raw(0.0, (m * m).next_up())
+        }
+    }
+
+    /// Division that refuses a divisor containing zero.
+    pub fn checked_div(self, rhs: Interval) -> Result<Interval, IntervalError> {
+        if rhs.contains_zero() {
+            return Err(IntervalError::DivisionByZero { lo: rhs.lo, hi: rhs.hi });
+        }
+        Ok(self.div_nonzero(rhs))
+    }
+
+    #[inline]
+    fn div_nonzero(self, rhs: Interval) -> Interval {
+        let (a, b, c, d) = (
+            self.lo / rhs.lo,
+            self.lo / rhs.hi,
+            self.hi / rhs.lo,
+            self.hi / rhs.hi,
+        );
+        // inf/inf cannot occur: the divisor is bounded away from zero but may be
+        // unbounded, and a NaN quotient (inf/inf) is ignored by min/max while
+        // another quotient covers that side.
+        let lo = min4(a, b, c, d);
+        let hi = max4(a, b, c, d);
+        if lo.is_nan() || hi.is_nan() {
+            return Interval::ENTIRE;
+        }
+        Interval::raw(lo.next_down(), hi.next_up())
+    }
+
+    /// Multiplication by a point `k` (rounded outward).
+    #[inline]
+    pub fn scale(self, k: f64) -> Interval {
+        self * Interval::point(k)
+    }
+}
+
+impl Add for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn add(self, rhs: Interval) -> Interval {
+        Interval::raw((self.lo + rhs.lo).next_down(), (self.hi + rhs.hi).next_up())
+    }
+}
+
+impl Sub for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn sub(self, rhs: Interval) -> Interval {
+        Interval::raw((self.lo - rhs.hi).next_down(), (self.hi - rhs.lo).next_up())
+    }
+}
+
+impl Neg for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn neg(self) -> Interval {
+        Interval::raw(-self.hi, -self.lo)
+    }
+}
+
+impl Mul for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn mul(self, rhs: Interval) -> Interval {
+        let (a, b, c, d) = (
+            self.lo * rhs.lo,
+            self.lo * rhs.hi,
+            self.hi * rhs.lo,
+            self.hi * rhs.hi,
+        );
+        // A product 0 * inf is NaN; the true product of the members is 0, and
+        // min/max skip the NaN while the product of that zero with the other,
+        // finite endpoint supplies the 0. Only [0,0] * [-inf, inf] leaves no
+        // non-NaN product.
+        let lo = min4(a, b, c, d);
+        let hi = max4(a, b, c, d);
+        if lo.is_nan() {
+            return Interval::ZERO;
+        }
+        Interval::raw(lo.next_down(), hi.next_up())
+    }
+}
+
+/// Division. A divisor containing zero yields the whole real line
+/// [`Interval::ENTIRE`] (sound: the set of quotients is unbounded or empty);
+/// use [`Interval::checked_div`] to get an error instead.
+impl Div for Interval {
+    type Output = Interval;
+    #[inline]
+    fn div(self, rhs: Interval) -> Interval {
+        if rhs.contains_zero() {
+            Interval::ENTIRE
+        } else {
+            self.div_nonzero(rhs)
+        }
+    }
+}
+
+impl AddAssign for Interval {
+    #[inline(always)]
+    fn add_assign(&mut self, rhs: Interval) {
+        *self = *self + rhs;
+    }
+}
+
+impl SubAssign for Interval {
+    #[inline(always)]
+    fn sub_assign(&mut self, rhs: Interval) {
+        *self = *self - rhs;
+    }
+}
+
+impl MulAssign for Interval {
+    #[inline(always)]
+    fn mul_assign(&mut self, rhs: Interval) {
+        *self = *self * rhs;
+    }
+}
+
+impl std::ops::DivAssign for Interval {
+    #[inline]
+    fn div_assign(&mut self, rhs: Interval) {
+        *self = *self / rhs;
+    }
+}
+
+impl Mul<f64> for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn mul(self, rhs: f64) -> Interval {
+        self * Interval::point(rhs)
+    }
+}
+
+impl Mul<Interval> for f64 {
+    type Output = Interval;
+    #[inline(always)]
+    fn mul(self, rhs: Interval) -> Interval {
+        Interval::point(self) * rhs
+    }
+}
+
+impl Add<f64> for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn add(self, rhs: f64) -> Interval {
+        self + Interval::point(rhs)
+    }
+}
+
+impl Sub<f64> for Interval {
+    type Output = Interval;
+    #[inline(always)]
+    fn sub(self, rhs: f64) -> Interval {
+        self - Interval::point(rhs)
+    }
+}
+
+impl std::iter::Sum for Interval {
+    fn sum<I: Iterator<Item = Interval>>(iter: I) -> Interval {
+        iter.fold(Interval::ZERO, |a, b| a + b)
+    }
+}
+
+impl num_traits::Zero for Interval {
+    fn zero() -> Self {
+        Interval::ZERO
+    }
+    fn is_zero(&self) -> bool {
+        self.lo == 0.0 && self.hi == 0.0
+    }
+}
+
+impl num_traits::One for Interval {
+    fn one() -> Self {
+        Interval::ONE
+    }
+}
+
+impl Default for Interval {
+    fn default() -> Self {
+        Interval::ZERO
+    }
+}

@@ -1,0 +1,16 @@
+//! reachguard — online formal safety verification of serial robot arms under
+//! computed-torque control, after Pereira & Althoff, *Safety Control of Robots
+//! under Computed Torque Control Using Reachable Sets* (ICRA 2015).
+//!
+//! The numeric core, bottom up:
+//! * [`interval`] — outward-rounded interval arithmetic, the base of every bound;
+//! * [`scalar`] — the scalar abstraction the robot model is written over once
+//!   (`f64`, [`interval::Interval`], and dual numbers over either for derivatives);
+//! * [`zonotope`] — zonotopes of any dimension and the set operations on them;
+//! * [`robot`] — the robot file, kinematics and rigid-body dynamics.
+#![warn(missing_docs)]
+
+pub mod interval;
+pub mod robot;
+pub mod scalar;
+pub mod zonotope;
