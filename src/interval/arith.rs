@@ -90,6 +90,41 @@ impl fmt::Display for Interval {
     }
 }
 
+/// Outward rounding of a round-to-nearest result: the exact value lies in
+/// `[x.down(), x.up()]`.
+pub(crate) trait Round {
+    /// An upper bound of the exact value that rounded to `self`.
+    fn up(self) -> f64;
+    /// A lower bound of the exact value that rounded to `self`.
+    fn down(self) -> f64;
+}
+
+// `next_up`/`next_down` (bit manipulation, well-predicted branches) beat a
+// branch-free `x ± max(|x|·2⁻⁵², tiny)` here: RNEA's dependency chains are
+// latency-bound, and the float version's latency is about twice as long.
+impl Round for f64 {
+    #[inline(always)]
+    fn up(self) -> f64 {
+        self.next_up()
+    }
+    #[inline(always)]
+    fn down(self) -> f64 {
+        self.next_down()
+    }
+}
+
+/// `max` without NaN handling (one `maxsd`): for operands known not to be NaN.
+#[inline(always)]
+fn fmax(a: f64, b: f64) -> f64 {
+    if a > b { a } else { b }
+}
+
+/// `min` without NaN handling: for operands known not to be NaN.
+#[inline(always)]
+fn fmin(a: f64, b: f64) -> f64 {
+    if a < b { a } else { b }
+}
+
 /// Largest of the non-NaN values (`f64::max` ignores a NaN operand).
 #[inline(always)]
 fn max4(a: f64, b: f64, c: f64, d: f64) -> f64 {
@@ -147,7 +182,7 @@ impl Interval {
     /// The interval `[mid - rad, mid + rad]`, rounded outward; `rad >= 0`.
     pub fn centered(mid: f64, rad: f64) -> Self {
         debug_assert!(rad >= 0.0 && mid.is_finite());
-        Interval::raw((mid - rad).next_down(), (mid + rad).next_up())
+        Interval::raw((mid - rad).down(), (mid + rad).up())
     }
 
     /// The smallest interval holding both `a` and `b` (in either order).
@@ -222,7 +257,7 @@ impl Interval {
     /// An upper bound of the width `hi - lo`.
     #[inline]
     pub fn width(self) -> f64 {
-        (self.hi - self.lo).next_up().max(0.0)
+        (self.hi - self.lo).up().max(0.0)
     }
 
     /// A midpoint inside the interval (exact halving, no overflow); 0 for the
@@ -248,7 +283,7 @@ impl Interval {
     #[inline]
     pub fn rad(self) -> f64 {
         let m = self.mid();
-        (m - self.lo).max(self.hi - m).next_up().max(0.0)
+        (m - self.lo).max(self.hi - m).up().max(0.0)
     }
 
     /// The midpoint and radius of [`Interval::mid`] and [`Interval::rad`].
@@ -295,19 +330,19 @@ impl Interval {
     #[inline]
     pub fn inflate(self, r: f64) -> Interval {
         debug_assert!(r >= 0.0);
-        Interval::raw((self.lo - r).next_down(), (self.hi + r).next_up())
+        Interval::raw((self.lo - r).down(), (self.hi + r).up())
     }
 
     /// The range of `x²`, tighter than `x * x` when the interval straddles zero.
     #[inline]
     pub fn sqr(self) -> Interval {
         if self.lo >= 0.0 {
-            Interval::raw((self.lo * self.lo).next_down().max(0.0), (self.hi * self.hi).next_up())
+            Interval::raw((self.lo * self.lo).down().max(0.0), (self.hi * self.hi).up())
         } else if self.hi <= 0.0 {
-            Interval::raw((self.hi * self.hi).next_down().max(0.0), (self.lo * self.lo).next_up())
+            Interval::raw((self.hi * self.hi).down().max(0.0), (self.lo * self.lo).up())
         } else {
             let m = self.mag();
-            Interval::raw(0.0, (m * m).next_up())
+            Interval::raw(0.0, (m * m).up())
         }
     }
 
@@ -335,13 +370,24 @@ impl Interval {
         if lo.is_nan() || hi.is_nan() {
             return Interval::ENTIRE;
         }
-        Interval::raw(lo.next_down(), hi.next_up())
+        Interval::raw(lo.down(), hi.up())
     }
 
-    /// Multiplication by a point `k` (rounded outward).
-    #[inline]
-    pub fn scale(self, k: f64) -> Interval {
-        self * Interval::point(k)
+    /// Multiplication by a point `k` (rounded outward): two products, and
+    /// exact for `k ∈ {0, 1, −1}`.
+    #[inline(always)]
+    pub fn mul_point(self, k: f64) -> Interval {
+        if k == 0.0 {
+            Interval::ZERO
+        } else if k == 1.0 {
+            self
+        } else if k == -1.0 {
+            -self
+        } else if k > 0.0 {
+            Interval::raw((self.lo * k).down(), (self.hi * k).up())
+        } else {
+            Interval::raw((self.hi * k).down(), (self.lo * k).up())
+        }
     }
 }
 
@@ -349,7 +395,7 @@ impl Add for Interval {
     type Output = Interval;
     #[inline(always)]
     fn add(self, rhs: Interval) -> Interval {
-        Interval::raw((self.lo + rhs.lo).next_down(), (self.hi + rhs.hi).next_up())
+        Interval::raw((self.lo + rhs.lo).down(), (self.hi + rhs.hi).up())
     }
 }
 
@@ -357,7 +403,7 @@ impl Sub for Interval {
     type Output = Interval;
     #[inline(always)]
     fn sub(self, rhs: Interval) -> Interval {
-        Interval::raw((self.lo - rhs.hi).next_down(), (self.hi - rhs.lo).next_up())
+        Interval::raw((self.lo - rhs.hi).down(), (self.hi - rhs.lo).up())
     }
 }
 
@@ -373,6 +419,19 @@ impl Mul for Interval {
     type Output = Interval;
     #[inline(always)]
     fn mul(self, rhs: Interval) -> Interval {
+        if self.is_bounded() && rhs.is_bounded() {
+            // Fast path: finite endpoints, so no product is NaN (an overflow
+            // gives ±inf, which min/max order correctly).
+            let (a, b, c, d) = (
+                self.lo * rhs.lo,
+                self.lo * rhs.hi,
+                self.hi * rhs.lo,
+                self.hi * rhs.hi,
+            );
+            let lo = fmin(fmin(a, b), fmin(c, d));
+            let hi = fmax(fmax(a, b), fmax(c, d));
+            return Interval::raw(lo.down(), hi.up());
+        }
         let (a, b, c, d) = (
             self.lo * rhs.lo,
             self.lo * rhs.hi,
@@ -388,7 +447,7 @@ impl Mul for Interval {
         if lo.is_nan() {
             return Interval::ZERO;
         }
-        Interval::raw(lo.next_down(), hi.next_up())
+        Interval::raw(lo.down(), hi.up())
     }
 }
 
@@ -439,7 +498,7 @@ impl Mul<f64> for Interval {
     type Output = Interval;
     #[inline(always)]
     fn mul(self, rhs: f64) -> Interval {
-        self * Interval::point(rhs)
+        self.mul_point(rhs)
     }
 }
 
@@ -447,7 +506,7 @@ impl Mul<Interval> for f64 {
     type Output = Interval;
     #[inline(always)]
     fn mul(self, rhs: Interval) -> Interval {
-        Interval::point(self) * rhs
+        rhs.mul_point(self)
     }
 }
 

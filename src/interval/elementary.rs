@@ -9,7 +9,7 @@
 //! include an extremum just outside the interval (a negligible loss of tightness)
 //! but never misses one inside.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::{FRAC_PI_2, TAU};
 
 use super::arith::{Interval, IntervalError};
 
@@ -23,53 +23,69 @@ fn libm_margin(y: f64) -> f64 {
     y.abs() * (4.0 * f64::EPSILON) + f64::from_bits(0x3C30_0000_0000_0000) // 2^-60
 }
 
-/// Whether some `offset + k·2π` (k integer) may lie in `[a, b]`; never `false`
-/// when one does.
-fn lattice_hits(a: f64, b: f64, offset: f64) -> bool {
+/// Which multiples `m·π/2` may lie in `[a, b]`: returns a bit set over
+/// `m mod 4` (bit r set ⇔ some m ≡ r (mod 4) may lie in the interval). The
+/// test is generous by a relative 1e-9, never missing a multiple inside.
+fn quarter_hits(a: f64, b: f64) -> u8 {
     let slack = 1.0e-9 * (1.0 + a.abs().max(b.abs()));
-    let lo = a - slack;
-    let hi = b + slack;
-    let k0 = ((lo - offset) / TAU).floor() - 1.0;
-    (0..4).any(|i| {
-        let x = offset + (k0 + i as f64) * TAU;
-        lo <= x && x <= hi
-    })
+    let lo = ((a - slack) / FRAC_PI_2).ceil();
+    let hi = ((b + slack) / FRAC_PI_2).floor();
+    if hi - lo >= 3.0 {
+        return 0b1111;
+    }
+    let mut bits = 0u8;
+    let mut m = lo;
+    while m <= hi {
+        bits |= 1 << ((m as i64).rem_euclid(4) as u8);
+        m += 1.0;
+    }
+    bits
 }
 
-/// The range of a periodic function on `[a, b]` from its endpoint values and
-/// whether a maximiser / minimiser may be inside.
-fn trig_range(x: Interval, f: fn(f64) -> f64, max_at: f64, min_at: f64) -> Interval {
-    let (a, b) = (x.lo(), x.hi());
-    if !x.is_bounded() || a.abs().max(b.abs()) > TRIG_ARG_LIMIT || b - a >= TAU - 1.0e-6 {
-        return Interval::UNIT;
-    }
-    let (fa, fb) = (f(a), f(b));
+/// The range of `f` on `[a, b]` from its endpoint values and whether its
+/// maximiser (`max_bit`) or minimiser (`min_bit`) quarter-multiples are inside.
+#[inline]
+fn range_from(fa: f64, fb: f64, hits: u8, max_bit: u8, min_bit: u8) -> Interval {
     let mut lo = (fa - libm_margin(fa)).min(fb - libm_margin(fb));
     let mut hi = (fa + libm_margin(fa)).max(fb + libm_margin(fb));
-    if lattice_hits(a, b, max_at) {
+    if hits & (1 << max_bit) != 0 {
         hi = 1.0;
     }
-    if lattice_hits(a, b, min_at) {
+    if hits & (1 << min_bit) != 0 {
         lo = -1.0;
     }
     Interval::raw(lo.max(-1.0), hi.min(1.0))
 }
 
+/// `(sin, cos)` ranges together: one pass over the extrema lattice
+/// (`sin` peaks at `m ≡ 1`, dips at `m ≡ 3`; `cos` peaks at `m ≡ 0`, dips at
+/// `m ≡ 2`, with `m·π/2` the critical points).
+fn sin_cos_range(x: Interval) -> (Interval, Interval) {
+    let (a, b) = (x.lo(), x.hi());
+    if !x.is_bounded() || a.abs().max(b.abs()) > TRIG_ARG_LIMIT || b - a >= TAU - 1.0e-6 {
+        return (Interval::UNIT, Interval::UNIT);
+    }
+    let hits = quarter_hits(a, b);
+    let (sa, ca) = a.sin_cos();
+    let (sb, cb) = if a == b { (sa, ca) } else { b.sin_cos() };
+    (range_from(sa, sb, hits, 1, 3), range_from(ca, cb, hits, 0, 2))
+}
+
 impl Interval {
     /// The range of `sin` over the interval.
     pub fn sin(self) -> Interval {
-        trig_range(self, f64::sin, FRAC_PI_2, -FRAC_PI_2)
+        sin_cos_range(self).0
     }
 
     /// The range of `cos` over the interval.
     pub fn cos(self) -> Interval {
-        trig_range(self, f64::cos, 0.0, PI)
+        sin_cos_range(self).1
     }
 
-    /// Both ranges at once.
+    /// Both ranges at once (one pass).
     #[inline]
     pub fn sin_cos(self) -> (Interval, Interval) {
-        (self.sin(), self.cos())
+        sin_cos_range(self)
     }
 
     /// The range of `√x` over the non-negative part of the interval (the

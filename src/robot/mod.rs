@@ -1,1 +1,42 @@
-//! Robot.
+//! The robot: its file format, kinematics and rigid-body dynamics.
+//!
+//! The model ([`RobotModel`]) is immutable and shared; every algorithm takes
+//! it by reference together with its own scratch [`Data`] —
+//! `algo(&model, &mut data, args)`. Kinematics and dynamics are written once,
+//! generic over [`Scalar`](crate::scalar::Scalar): `f64` for simulation,
+//! [`Interval`](crate::interval::Interval) for sound enclosures over a box of
+//! states, [`Dual`](crate::scalar::Dual) for exact derivatives.
+//!
+//! * [`RobotModel::from_file`] / [`RobotModel::puma560`] — load and validate;
+//! * [`forward_kinematics`] — base → link frames (paper Sec. IV-B, `F(q)`);
+//! * [`rnea`] and friends — `τ = H q̈ + C q̇ + F + g` (paper eq. 1);
+//! * [`crba`] / [`inertia_matrix`] — `H(q)`, independently of RNEA;
+//! * [`christoffel`] — `Γ_ijk`, so `C(q, q̇) q̇ = Σ Γ_ijk q̇_j q̇_k`;
+//! * [`forward_dynamics`], [`rk4_step`] — the plant, for simulation;
+//! * [`DynamicsReport`] — the debugging object of `reachguard dynamics`.
+
+mod crba;
+mod data;
+mod dynamics;
+mod file;
+mod kinematics;
+mod model;
+mod report;
+mod rnea;
+mod simulate;
+pub mod spatial;
+
+pub use crba::{crba, inertia_matrix};
+pub use data::Data;
+pub use dynamics::{
+    DynamicsError, christoffel, coriolis_from_christoffel, forward_dynamics, mechanical_energy,
+};
+pub use file::{MAX_DOF, PUMA560_TOML, RobotFileError};
+pub use kinematics::{forward_kinematics, link_transform};
+pub use model::{
+    Capsule, ControlLaw, Controller, Dh, JointLimits, Link, Motor, RobotModel, StateUncertainty,
+    Twist, fnv1a64,
+};
+pub use report::{DynamicsReport, InputError, check_joint_vector};
+pub use rnea::{Terms, bias_torque, coriolis_torque, gravity_torque, rnea, rnea_terms};
+pub use simulate::{TorqueLaw, rk4_step, simulate};

@@ -114,6 +114,14 @@ impl<S: Scalar> Scalar for Dual<S> {
     fn enclosure(self) -> Interval {
         self.re.enclosure()
     }
+    #[inline(always)]
+    fn mul_f64(self, k: f64) -> Self {
+        Dual { re: self.re.mul_f64(k), du: self.du.mul_f64(k) }
+    }
+    #[inline]
+    fn sign_select(x: Self, pos: f64, neg: f64) -> Self {
+        Dual::constant(S::sign_select(x.re, pos, neg))
+    }
 }
 
 #[cfg(test)]

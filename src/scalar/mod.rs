@@ -60,6 +60,17 @@ pub trait Scalar:
     }
     /// An enclosure of the real part (the value itself for `f64`).
     fn enclosure(self) -> Interval;
+    /// Multiplication by an exact constant `k`. Interval scalars use the
+    /// known sign of `k` (two products instead of four) and are exact for
+    /// `k ∈ {0, ±1}`.
+    #[inline(always)]
+    fn mul_f64(self, k: f64) -> Self {
+        self * Self::cst(k)
+    }
+    /// The step function `pos` for `x > 0`, `neg` for `x < 0`, `0` at `x = 0`
+    /// (Coulomb friction); over a set, an enclosure of the values taken; its
+    /// derivative is zero.
+    fn sign_select(x: Self, pos: f64, neg: f64) -> Self;
 }
 
 impl Scalar for f64 {
@@ -87,6 +98,16 @@ impl Scalar for f64 {
     fn enclosure(self) -> Interval {
         Interval::point(self)
     }
+    #[inline]
+    fn sign_select(x: Self, pos: f64, neg: f64) -> Self {
+        if x > 0.0 {
+            pos
+        } else if x < 0.0 {
+            neg
+        } else {
+            0.0
+        }
+    }
 }
 
 impl Scalar for Interval {
@@ -113,5 +134,26 @@ impl Scalar for Interval {
     #[inline(always)]
     fn enclosure(self) -> Interval {
         self
+    }
+    #[inline(always)]
+    fn mul_f64(self, k: f64) -> Self {
+        Interval::mul_point(self, k)
+    }
+    fn sign_select(x: Self, pos: f64, neg: f64) -> Self {
+        let mut r: Option<Interval> = None;
+        let mut take = |v: f64| {
+            let p = Interval::point(v);
+            r = Some(r.map_or(p, |h| h.hull(p)));
+        };
+        if x.hi() > 0.0 {
+            take(pos);
+        }
+        if x.lo() < 0.0 {
+            take(neg);
+        }
+        if x.contains_zero() {
+            take(0.0);
+        }
+        r.unwrap_or(Interval::ZERO)
     }
 }

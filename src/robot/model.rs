@@ -1,0 +1,184 @@
+//! The robot model: immutable, shared (`Arc`) by every computation.
+//!
+//! A serial arm of revolute joints in standard Denavit–Hartenberg form (frame
+//! `i` is attached to link `i`; joint `i` rotates about `z_{i-1}`), with the
+//! rigid-body parameters of each link, motor inertia and gear ratio (rotor
+//! inertia enters the joint-space inertia as `Jm·G²` on the diagonal), optional
+//! friction, joint / velocity / torque limits, the computed-torque controller
+//! gains and model error `τ_ME` (paper eqs. 2–4), and the collision geometry of
+//! each link (a segment inflated by a radius). Built by [`crate::robot::RobotModel::from_toml_str`]
+//! and friends, which validate every field.
+
+use crate::interval::Interval;
+
+/// The link twist `α`, with the right angles that make `Rx(α)` a signed
+/// permutation singled out: their products are exact and cost nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Twist {
+    /// `α = 0`.
+    Zero,
+    /// `α = +90°`.
+    PlusQuarter,
+    /// `α = −90°`.
+    MinusQuarter,
+    /// `α = 180°`.
+    Half,
+    /// Any other angle (uses the enclosures `sin_alpha`, `cos_alpha`).
+    General,
+}
+
+/// Denavit–Hartenberg parameters of one link (standard convention).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dh {
+    /// Link offset along `z_{i-1}`, m.
+    pub d: f64,
+    /// Link length along `x_i`, m.
+    pub a: f64,
+    /// Link twist about `x_i`, rad.
+    pub alpha: f64,
+    /// Joint angle offset added to `q_i`, rad.
+    pub offset: f64,
+    /// Enclosure of `sin α` (exact for multiples of 90°).
+    pub sin_alpha: Interval,
+    /// Enclosure of `cos α` (exact for multiples of 90°).
+    pub cos_alpha: Interval,
+    /// `α` classified.
+    pub twist: Twist,
+    /// Enclosure of the origin of frame `i` seen from frame `i-1`'s origin,
+    /// expressed in frame `i`: `p* = (a, d sin α, d cos α)`, m. Independent of `q`.
+    pub pstar: [Interval; 3],
+    /// `p*` when it is exactly representable (always for right-angle twists).
+    pub pstar_point: Option<[f64; 3]>,
+}
+
+/// The motor and transmission of one joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Motor {
+    /// Rotor inertia `Jm`, kg·m² (motor side).
+    pub inertia: f64,
+    /// Gear ratio `G` (motor angle / joint angle); its sign is the direction.
+    pub gear_ratio: f64,
+    /// Viscous friction `B`, N·m·s/rad (motor side); joint torque `B·G²·q̇`.
+    pub viscous: f64,
+    /// Coulomb friction `(Tc+, Tc−)`, N·m (motor side), for positive and
+    /// negative motor speed; joint torque `G·Tc(sign(G q̇))`.
+    pub coulomb: [f64; 2],
+}
+
+/// Limits of one joint (the sets `Q_limits`, `V_limits`, `T_acceptable` of Def. 3).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lowest joint position, rad.
+    pub q_min: f64,
+    /// Highest joint position, rad.
+    pub q_max: f64,
+    /// Largest joint speed `|q̇|`, rad/s.
+    pub qd_max: f64,
+    /// Largest joint torque `|τ|`, N·m.
+    pub tau_max: f64,
+}
+
+/// A link's collision body: the segment `a–b` in the link's frame inflated by
+/// `radius` (a capsule), m.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Capsule {
+    /// First end of the segment, link frame, m.
+    pub a: [f64; 3],
+    /// Second end of the segment, link frame, m.
+    pub b: [f64; 3],
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// One link of the arm with the joint that moves it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Link {
+    /// Human-readable name.
+    pub name: String,
+    /// Kinematics.
+    pub dh: Dh,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the link frame, m.
+    pub com: [f64; 3],
+    /// Inertia tensor about the centre of mass, link frame axes, kg·m² (symmetric).
+    pub inertia: [[f64; 3]; 3],
+    /// Motor and gear.
+    pub motor: Motor,
+    /// Limits.
+    pub limits: JointLimits,
+    /// Collision geometry.
+    pub collision: Capsule,
+}
+
+/// The computed-torque control law the low-level controller runs (paper Sec. III).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControlLaw {
+    /// `ν = q̈_des + Kp e + Kv ė`.
+    Pd,
+    /// `ν = q̈_des + Kp e + Kv ė + Ki ∫e`.
+    Pid,
+}
+
+/// Controller gains (diagonal) and model error.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controller {
+    /// PD or PID.
+    pub law: ControlLaw,
+    /// Position gains `Kp`, 1/s².
+    pub kp: Vec<f64>,
+    /// Velocity gains `Kv`, 1/s.
+    pub kv: Vec<f64>,
+    /// Integral gains `Ki`, 1/s³ (zeros for PD).
+    pub ki: Vec<f64>,
+    /// Model error `τ_ME`: the computed torque differs from the true one by at
+    /// most this much per joint, N·m (half-width of a zero-centred box).
+    pub model_error: Vec<f64>,
+}
+
+/// Default measurement uncertainty of a request's state (half-widths).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateUncertainty {
+    /// Joint positions, rad.
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s.
+    pub qd: Vec<f64>,
+}
+
+/// A validated serial-arm model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotModel {
+    /// Human-readable name.
+    pub name: String,
+    /// The links, base to tip.
+    pub links: Vec<Link>,
+    /// Gravity acceleration in the base frame, m/s² (PUMA 560: `(0, 0, −9.81)`).
+    pub gravity: [f64; 3],
+    /// Whether the dynamics include viscous and Coulomb friction.
+    pub friction: bool,
+    /// The controller.
+    pub controller: Controller,
+    /// Default state uncertainty.
+    pub state_uncertainty: StateUncertainty,
+    /// FNV-1a hash of the robot file's bytes (binds cell tables to the file).
+    pub source_hash: u64,
+}
+
+impl RobotModel {
+    /// Number of joints (degrees of freedom).
+    #[inline]
+    pub fn dof(&self) -> usize {
+        self.links.len()
+    }
+}
+
+/// FNV-1a, 64 bit: a stable fingerprint of a file's bytes.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}

@@ -1,0 +1,165 @@
+//! The robot file: the built-in PUMA 560 loads with the published parameters,
+//! and every kind of bad file is refused with a message naming the field.
+
+use reachguard::robot::{ControlLaw, PUMA560_TOML, RobotFileError, RobotModel};
+
+#[test]
+fn builtin_puma560_has_the_published_parameters() {
+    let m = RobotModel::puma560();
+    assert_eq!(m.dof(), 6);
+    assert_eq!(m.gravity, [0.0, 0.0, -9.81]);
+    assert!(!m.friction);
+    assert_eq!(m.controller.law, ControlLaw::Pd);
+    assert_eq!(m.controller.kp, vec![5.0; 6]);
+    assert_eq!(m.controller.kv, vec![60.0; 6]);
+    assert_eq!(m.controller.model_error, vec![0.09, 0.1, 0.08, 0.02, 0.02, 0.02]);
+    let l2 = &m.links[1];
+    assert_eq!((l2.dh.a, l2.dh.d, l2.mass), (0.4318, 0.0, 17.4));
+    assert_eq!(l2.com, [-0.3638, 0.006, 0.2275]);
+    assert_eq!(l2.motor.gear_ratio, 107.815);
+    // twists of ±90° are exact
+    assert_eq!(m.links[0].dh.cos_alpha.hi(), 0.0);
+    assert_eq!(m.links[0].dh.sin_alpha.lo(), 1.0);
+    // limits converted to rad, rounded inwards
+    let l1 = &m.links[0].limits;
+    assert!(l1.q_max <= 160f64.to_radians() + 1e-15 && l1.q_max > 160f64.to_radians() - 1e-14);
+    assert!(l1.qd_max <= std::f64::consts::FRAC_PI_2);
+    assert!((l1.qd_max - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    let taus: Vec<f64> = m.links.iter().map(|l| l.limits.tau_max).collect();
+    assert_eq!(taus, vec![90.0, 100.0, 80.0, 20.0, 20.0, 20.0]);
+    // the default collision segment runs from the previous frame's origin
+    assert_eq!(m.links[1].collision.a, [-0.4318, 0.0, 0.0]);
+    assert_eq!(m.links[5].collision.b, [0.0, 0.0, 0.10]);
+}
+
+#[test]
+fn the_shipped_file_is_the_builtin() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/config/robots/puma560.toml");
+    let from_disk = RobotModel::from_file(path).unwrap();
+    assert_eq!(from_disk, RobotModel::puma560());
+}
+
+/// Applies `edit` to the PUMA file and expects a refusal naming `field`
+/// (or, for parse errors, a message containing `field`).
+fn refused(edit: impl Fn(&str) -> String, field: &str) {
+    let text = edit(PUMA560_TOML);
+    assert!(text != PUMA560_TOML, "the edit for {field} changed nothing");
+    let err = RobotModel::from_toml_str(&text, "test.toml").unwrap_err();
+    let msg = err.to_string();
+    match &err {
+        RobotFileError::Invalid { field: f, .. } => assert_eq!(f, field, "{msg}"),
+        RobotFileError::Parse { .. } => assert!(msg.contains(field), "{msg} lacks {field}"),
+        RobotFileError::Io { .. } => panic!("unexpected {msg}"),
+    }
+    assert!(msg.contains("test.toml"), "{msg}");
+}
+
+/// Replaces the `nth` occurrence (0-based) of `from` by `to`.
+fn nth(text: &str, from: &str, to: &str, n: usize) -> String {
+    let mut idx = 0;
+    let mut start = 0;
+    while let Some(p) = text[start..].find(from) {
+        if idx == n {
+            let at = start + p;
+            return format!("{}{}{}", &text[..at], to, &text[at + from.len()..]);
+        }
+        idx += 1;
+        start += p + from.len();
+    }
+    text.to_string()
+}
+
+#[test]
+fn bad_files_are_refused_with_the_field_named() {
+    refused(|t| t.replace("mass = 17.4", "mass = -17.4"), "link[1].mass");
+    refused(|t| t.replace("mass = 4.8", "mass = nan"), "link[2].mass");
+    refused(|t| t.replace("d = 0.4318", "d = inf"), "link[3].d");
+    refused(|t| t.replace("gear_ratio = 107.815", "gear_ratio = 0.0"), "link[1].gear_ratio");
+    refused(
+        |t| t.replace("q_limits_deg = [-45.0, 225.0]", "q_limits_deg = [225.0, -45.0]"),
+        "link[1].q_limits_deg",
+    );
+    refused(|t| nth(t, "qd_limit_deg = 90.0", "qd_limit_deg = -1.0", 2), "link[2].qd_limit_deg");
+    refused(|t| nth(t, "qd_limit_deg = 90.0\n", "", 3), "link[4].qd_limit");
+    refused(
+        |t| nth(t, "qd_limit_deg = 90.0", "qd_limit_deg = 90.0\nqd_limit = 1.0", 0),
+        "link[0].qd_limit",
+    );
+    refused(|t| t.replace("tau_limit = 80.0", "tau_limit = 0.0"), "link[2].tau_limit");
+    refused(|t| t.replace("radius = 0.08", "radius = -0.08"), "link[3].collision.radius");
+    refused(
+        |t| t.replace("inertia = [0.13, 0.524, 0.539]", "inertia = [0.13, -0.524, 0.539]"),
+        "link[1].inertia[1]",
+    );
+    refused(
+        |t| {
+            t.replace(
+                "inertia = [0.13, 0.524, 0.539]",
+                "inertia = [0.13, 0.524, 0.539]\ninertia_products = [1.0, 0.0, 0.0]",
+            )
+        },
+        "link[1].inertia_products",
+    );
+    refused(|t| t.replace("coulomb = [0.126, -0.071]", "coulomb = [0.126, 0.071]"), "link[1].coulomb[1]");
+    refused(|t| t.replace("kp = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]", "kp = [5.0, 5.0]"), "controller.kp");
+    refused(|t| t.replace("kv = [60.0, 60.0,", "kv = [60.0, -60.0,"), "controller.kv[1]");
+    refused(|t| t.replace("model_error = [0.09,", "model_error = [-0.09,"), "controller.model_error[0]");
+    refused(|t| t.replace("law = \"pd\"", "law = \"pid\""), "controller.ki");
+    refused(
+        |t| t.replace("law = \"pd\"", "law = \"pid\"\nki = [1.0, 1.0, 1.0, 1.0, 1.0, 400.0]"),
+        "controller.ki[5]",
+    );
+    refused(
+        |t| t.replace("kv = [60.0", "ki = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\nkv = [60.0"),
+        "controller.ki",
+    );
+    refused(|t| t.replace("q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,"), "state_uncertainty.q[1]");
+    refused(|t| t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]"), "gravity[1]");
+    refused(|t| t.replace("name = \"PUMA 560\"", "name = \" \""), "name");
+    // schema errors: the parser names the key
+    refused(|t| t.replace("mass = 17.4", "mas = 17.4"), "mas");
+    refused(|t| t.replace("law = \"pd\"", "law = \"pdq\""), "pdq");
+    refused(|t| t.replace("tau_limit = 90.0", "tau_limit = \"ninety\""), "tau_limit");
+    refused(|t| t.replace("gravity = [0.0, 0.0, -9.81]", ""), "gravity");
+}
+
+#[test]
+fn a_massless_chain_is_refused() {
+    // no mass, no inertia and no rotor anywhere: H is singular
+    let mut text = String::new();
+    for line in PUMA560_TOML.lines() {
+        let l = if line.starts_with("mass =") {
+            "mass = 0.0".to_string()
+        } else if line.starts_with("inertia =") {
+            "inertia = [0.0, 0.0, 0.0]".to_string()
+        } else if line.starts_with("motor_inertia =") {
+            "motor_inertia = 0.0".to_string()
+        } else {
+            line.to_string()
+        };
+        text.push_str(&l);
+        text.push('\n');
+    }
+    let err = RobotModel::from_toml_str(&text, "massless.toml").unwrap_err();
+    assert_eq!(err.field(), Some("link"));
+    assert!(err.to_string().contains("positive definite"), "{err}");
+}
+
+#[test]
+fn no_links_and_missing_files_are_refused() {
+    let head: String = PUMA560_TOML.split("[[link]]").next().unwrap().to_string();
+    let err = RobotModel::from_toml_str(&head, "nolinks.toml").unwrap_err();
+    assert!(err.to_string().contains("link"), "{err}");
+    let err = RobotModel::from_file("/nonexistent/robot.toml").unwrap_err();
+    assert!(matches!(err, RobotFileError::Io { .. }));
+    assert!(err.to_string().contains("/nonexistent/robot.toml"));
+}
+
+#[test]
+fn non_right_angle_twists_are_enclosed() {
+    let text = PUMA560_TOML.replacen("alpha_deg = 0.0", "alpha_deg = 30.0", 1);
+    let m = RobotModel::from_toml_str(&text, "tilted.toml").unwrap();
+    let dh = &m.links[1].dh;
+    assert!(dh.sin_alpha.contains(0.5) || (dh.sin_alpha.mid() - 0.5).abs() < 1e-15);
+    assert!(dh.sin_alpha.width() < 1e-14 && dh.cos_alpha.contains(30f64.to_radians().cos()));
+}
