@@ -7,10 +7,15 @@
 //! * [`scalar`] — the scalar abstraction the robot model is written over once
 //!   (`f64`, [`interval::Interval`], and dual numbers over either for derivatives);
 //! * [`zonotope`] — zonotopes of any dimension and the set operations on them;
-//! * [`robot`] — the robot file, kinematics and rigid-body dynamics.
+//! * [`robot`] — the robot file, kinematics and rigid-body dynamics;
+//! * [`trajectory`] — piecewise polynomials with sound ranges, quintics,
+//!   reduce/restore speed, category-2 stops;
+//! * [`reach`] — reachable sets of the error dynamics under computed torque.
 #![warn(missing_docs)]
 
 pub mod interval;
+pub mod reach;
 pub mod robot;
 pub mod scalar;
+pub mod trajectory;
 pub mod zonotope;

@@ -1,0 +1,358 @@
+//! The closed-loop error dynamics of computed-torque control (paper eq. 4),
+//! one small linear system per joint, and its reachable sets by superposition.
+//!
+//! With `e = q_des − q`, PD or PID computed torque and model error `τ_ME`,
+//! `ë = −Kp e − Kv ė − Ki ∫e − w`, `w ∈ W = H⁻¹(Q_limits)·τ_ME`, a zero-centred
+//! box. Gains are diagonal, so the 12-D (18-D) system splits into one 3-D
+//! system per joint on `x = (∫e, e, ė)` (PD: `Ki = 0`, the integral is carried
+//! along and never read) with one scalar input `|w_j| ≤ W_j`.
+//!
+//! Superposition: `x(t) ∈ Φ(t) X₀ ⊕ P(t)`, where `P(t)` — the input part —
+//! depends only on the gains, `W` and the time step. Everything a request
+//! needs is a support value in a few fixed directions `d` (`e`, `ė`, and
+//! `ℓ = (Ki, Kp, Kv)` for the exact range of `ν − q̈_des = Kp e + Kv ė + Ki ∫e`),
+//! so the constructor precomputes, for every time interval `[t_k, t_{k+1}]`:
+//! * `Φ_kᵀ d`, `Φ_{k+1}ᵀ d` and `(F Φ_k)ᵀ d` (interval vectors): the support of the
+//!   homogeneous part `conv{Φ_k X₀, Φ_{k+1} X₀} ⊕ F Φ_k X₀` (CORA 'standard') of
+//!   a box `X₀ = m ± r` is `max_{i=0,1} (sup(a_iᵀ m) + rᵀ|a_i|) + sup(a_Fᵀ m) + rᵀ|a_F|`;
+//! * the support of `P(t_{k+1})`, which contains `P(t)` for every `t ≤ t_{k+1}`
+//!   (`0 ∈ W`, so the input part grows monotonically), as the exact sum
+//!   `Σ_{j≤k} h_{P(δ)}(Φ_jᵀ d)` of the one-step input set's support — no order
+//!   reduction, no wrapping.
+//!
+//! A request then costs a few interval dot products per joint and time step.
+//! All quantities are outward-rounded intervals; `Φ_k` is the interval product
+//! `Φ(δ)^k` of the enclosure `Φ(δ) ∋ e^{Aδ}`.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::expm::{ExpmError, Taylor};
+use crate::interval::Interval;
+
+/// State dimension of one joint's error system: `(∫e, e, ė)`.
+pub const ERR_DIM: usize = 3;
+
+type Vec3 = SVector<f64, ERR_DIM>;
+type IVec3 = SVector<Interval, ERR_DIM>;
+type IMat3 = SMatrix<Interval, ERR_DIM, ERR_DIM>;
+
+/// The directions whose supports are precomputed, in this order.
+const DIRECTIONS: usize = 3;
+
+/// One precomputed direction at one time interval.
+#[derive(Clone, Copy, Debug)]
+struct DirectionStep {
+    /// `Φ_kᵀ d`.
+    a0: IVec3,
+    /// `Φ_{k+1}ᵀ d`.
+    a1: IVec3,
+    /// `(F Φ_k)ᵀ d`.
+    af: IVec3,
+    /// Upper bound of `max_{p ∈ P(t_{k+1})} dᵀp` (= the bound for `−d`, P is symmetric).
+    input: f64,
+}
+
+/// The precomputed reachable-set data of one joint.
+#[derive(Clone, Debug)]
+pub struct JointErrorReach {
+    /// `Kp, Kv, Ki` and `W` of this joint.
+    pub kp: f64,
+    /// Velocity gain, 1/s.
+    pub kv: f64,
+    /// Integral gain, 1/s³.
+    pub ki: f64,
+    /// Disturbance bound `W_j`, rad/s².
+    pub w: f64,
+    steps: Vec<[DirectionStep; DIRECTIONS]>,
+}
+
+/// The error-dynamics reachable sets of every joint over a uniform time grid.
+#[derive(Clone, Debug)]
+pub struct ErrorReach {
+    /// Time step `δ`, s.
+    pub dt: f64,
+    /// Number of time intervals precomputed.
+    pub steps: usize,
+    /// Per joint.
+    pub joints: Vec<JointErrorReach>,
+}
+
+/// The initial error set of one joint: the box `center ± radius` on `(∫e, e, ė)`.
+#[derive(Clone, Copy, Debug)]
+pub struct InitialError {
+    /// Enclosure of the centre: `(∫e, q_des(0) − q, q̇_des(0) − q̇)` at the measured state.
+    pub center: [Interval; ERR_DIM],
+    /// Half-widths (measurement uncertainty), ≥ 0.
+    pub radius: [f64; ERR_DIM],
+}
+
+/// Bounds of one joint over one time interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorInterval {
+    /// `e = q_des − q`, rad.
+    pub e: Interval,
+    /// `ė`, rad/s.
+    pub ed: Interval,
+    /// `Kp e + Kv ė + Ki ∫e` (= `ν − q̈_des`), rad/s².
+    pub feedback: Interval,
+}
+
+/// Why the reachable-set tables could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReachError {
+    /// The Taylor enclosure failed.
+    #[error(transparent)]
+    Expm(#[from] ExpmError),
+    /// Gains and disturbance lists disagree with the number of joints.
+    #[error("{what}: expected {expected} values, got {got}")]
+    Length {
+        /// Which list.
+        what: &'static str,
+        /// Joints.
+        expected: usize,
+        /// Given.
+        got: usize,
+    },
+    /// A disturbance bound is negative or not finite.
+    #[error("disturbance bound W[{joint}] must be finite and >= 0, got {value}")]
+    BadDisturbance {
+        /// Joint index.
+        joint: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The grid is empty.
+    #[error("the time grid needs at least one step")]
+    NoSteps,
+}
+
+fn mat_t_vec(m: &IMat3, d: &IVec3) -> IVec3 {
+    m.transpose() * d
+}
+
+/// `sup(aᵀ m) + rᵀ|a|` and `inf(aᵀ m) − rᵀ|a|`: the support of the box
+/// `m ± r` along `a` and minus along `−a`, for any vector in the interval vector `a`.
+#[inline]
+fn box_support(a: &IVec3, m: &IVec3, r: &[f64; ERR_DIM]) -> (f64, f64) {
+    let mut s = Interval::ZERO;
+    let mut spread = Interval::ZERO;
+    for i in 0..ERR_DIM {
+        s += a[i] * m[i];
+        spread += Interval::point(a[i].mag()) * Interval::point(r[i]);
+    }
+    ((s + spread).hi(), (s - spread).lo())
+}
+
+impl JointErrorReach {
+    fn new(kp: f64, kv: f64, ki: f64, w: f64, dt: f64, steps: usize) -> Result<Self, ReachError> {
+        let a = SMatrix::<f64, ERR_DIM, ERR_DIM>::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -ki, -kp, -kv);
+        let b = Vec3::new(0.0, 0.0, 1.0);
+        let taylor = Taylor::new(&a, &b, dt)?;
+        let dirs: [IVec3; DIRECTIONS] = [
+            Vec3::new(0.0, 1.0, 0.0).map(Interval::point),
+            Vec3::new(0.0, 0.0, 1.0).map(Interval::point),
+            Vec3::new(ki, kp, kv).map(Interval::point),
+        ];
+        let wi = Interval::point(w);
+        // one-step input set P(δ) = ⊕ᵢ gᵢ·[−W, W] ⊕ box(ρ_u W): its support along v
+        let input_support = |v: &IVec3| -> Interval {
+            let mut h = Interval::ZERO;
+            for g in &taylor.input_terms {
+                h += Interval::point(v.dot(g).mag());
+            }
+            let l1: Interval = v.iter().map(|x| Interval::point(x.mag())).sum();
+            (h + l1 * Interval::point(taylor.input_remainder)) * wi
+        };
+        let mut phi = IMat3::identity();
+        let mut input_acc = [Interval::ZERO; DIRECTIONS];
+        let mut out = Vec::with_capacity(steps);
+        for _ in 0..steps {
+            let next = phi * taylor.phi;
+            let fphi = taylor.correction * phi;
+            let mut row = [DirectionStep {
+                a0: IVec3::zeros(),
+                a1: IVec3::zeros(),
+                af: IVec3::zeros(),
+                input: 0.0,
+            }; DIRECTIONS];
+            for (k, d) in dirs.iter().enumerate() {
+                let a0 = mat_t_vec(&phi, d);
+                input_acc[k] += input_support(&a0); // j = current step: Φ_kᵀ d
+                row[k] = DirectionStep {
+                    a0,
+                    a1: mat_t_vec(&next, d),
+                    af: mat_t_vec(&fphi, d),
+                    input: input_acc[k].hi(),
+                };
+            }
+            out.push(row);
+            phi = next;
+        }
+        Ok(JointErrorReach { kp, kv, ki, w, steps: out })
+    }
+
+    /// Bounds of `e`, `ė` and the feedback over time interval `k`
+    /// (`[kδ, (k+1)δ]` after the initial time) from the initial error box.
+    pub fn interval(&self, x0: &InitialError, k: usize) -> ErrorInterval {
+        let m = IVec3::from_column_slice(&x0.center);
+        let row = &self.steps[k];
+        let eval = |d: &DirectionStep| -> Interval {
+            let (h0, l0) = box_support(&d.a0, &m, &x0.radius);
+            let (h1, l1) = box_support(&d.a1, &m, &x0.radius);
+            let (hf, lf) = box_support(&d.af, &m, &x0.radius);
+            let hi = (Interval::point(h0.max(h1)) + Interval::point(hf) + Interval::point(d.input)).hi();
+            let lo = (Interval::point(l0.min(l1)) + Interval::point(lf) - Interval::point(d.input)).lo();
+            Interval::new(lo, hi).unwrap_or(Interval::ENTIRE)
+        };
+        ErrorInterval {
+            e: eval(&row[0]),
+            ed: eval(&row[1]),
+            feedback: eval(&row[2]),
+        }
+    }
+
+    /// Number of precomputed intervals.
+    pub fn len(&self) -> usize {
+        self.steps.len()
+    }
+
+    /// Whether no interval is precomputed.
+    pub fn is_empty(&self) -> bool {
+        self.steps.is_empty()
+    }
+}
+
+impl ErrorReach {
+    /// Precomputes the tables for gains `kp, kv, ki` (per joint; `ki = 0` for
+    /// PD), disturbance bounds `w` (rad/s², per joint), step `dt` (s) and
+    /// `steps` intervals.
+    pub fn new(
+        kp: &[f64],
+        kv: &[f64],
+        ki: &[f64],
+        w: &[f64],
+        dt: f64,
+        steps: usize,
+    ) -> Result<Self, ReachError> {
+        let n = kp.len();
+        for (what, v) in [("kv", kv), ("ki", ki), ("w", w)] {
+            if v.len() != n {
+                return Err(ReachError::Length { what, expected: n, got: v.len() });
+            }
+        }
+        if steps == 0 {
+            return Err(ReachError::NoSteps);
+        }
+        if let Some(j) = w.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(ReachError::BadDisturbance { joint: j, value: w[j] });
+        }
+        let joints = (0..n)
+            .map(|j| JointErrorReach::new(kp[j], kv[j], ki[j], w[j], dt, steps))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(ErrorReach { dt, steps, joints })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Simulates one joint's error system exactly enough (RK4, 50 µs) with a
+    /// disturbance `w(t)` and returns samples `(t, e, ė, feedback)`.
+    fn simulate(
+        j: &JointErrorReach,
+        x0: [f64; 3],
+        w: impl Fn(f64) -> f64,
+        t_end: f64,
+    ) -> Vec<(f64, f64, f64, f64)> {
+        let h = 5e-5;
+        let f = |t: f64, x: [f64; 3]| -> [f64; 3] {
+            [x[1], x[2], -j.ki * x[0] - j.kp * x[1] - j.kv * x[2] - w(t)]
+        };
+        let mut x = x0;
+        let mut t = 0.0;
+        let mut out = vec![(0.0, x[1], x[2], j.ki * x[0] + j.kp * x[1] + j.kv * x[2])];
+        while t < t_end - 1e-12 {
+            let add = |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+            let k1 = f(t, x);
+            let k2 = f(t + h / 2.0, add(x, k1, h / 2.0));
+            let k3 = f(t + h / 2.0, add(x, k2, h / 2.0));
+            let k4 = f(t + h, add(x, k3, h));
+            for i in 0..3 {
+                x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+            t += h;
+            out.push((t, x[1], x[2], j.ki * x[0] + j.kp * x[1] + j.kv * x[2]));
+        }
+        out
+    }
+
+    fn check(reach: &ErrorReach, x0c: [f64; 3], r: [f64; 3], w_max: f64) {
+        let j = &reach.joints[0];
+        let init = InitialError {
+            center: x0c.map(Interval::point),
+            radius: r,
+        };
+        let bounds: Vec<ErrorInterval> = (0..reach.steps).map(|k| j.interval(&init, k)).collect();
+        let t_end = reach.dt * reach.steps as f64;
+        // corners of the initial box, disturbances: zero, constant ±W, switching, bang-bang
+        let ws: Vec<Box<dyn Fn(f64) -> f64>> = vec![
+            Box::new(|_| 0.0),
+            Box::new(move |_| w_max),
+            Box::new(move |_| -w_max),
+            Box::new(move |t| if (t / 0.013) as i64 % 2 == 0 { w_max } else { -w_max }),
+            Box::new(move |t| if t < 0.05 { -w_max } else { w_max }),
+        ];
+        for sx in [-1.0, 1.0] {
+            for sy in [-1.0, 1.0] {
+                for w in &ws {
+                    let x0 = [x0c[0], x0c[1] + sx * r[1], x0c[2] + sy * r[2]];
+                    for (t, e, ed, fb) in simulate(j, x0, w, t_end) {
+                        let k = ((t / reach.dt) as usize).min(reach.steps - 1);
+                        // a sample at a grid point belongs to both neighbouring intervals
+                        let b = &bounds[k];
+                        let slack = 1e-9; // the RK4 reference is not exact
+                        assert!(b.e.inflate(slack).contains(e), "t={t}: e {e} ∉ {:?}", b.e);
+                        assert!(b.ed.inflate(slack).contains(ed), "t={t}: ė {ed} ∉ {:?}", b.ed);
+                        assert!(b.feedback.inflate(slack).contains(fb), "t={t}: ν {fb} ∉ {:?}", b.feedback);
+                    }
+                }
+            }
+        }
+        // and the bounds are not absurdly loose: the width of e after 0.2 s
+        let k = (0.2 / reach.dt) as usize;
+        assert!(bounds[k].e.width() < 0.1, "{:?}", bounds[k].e);
+    }
+
+    #[test]
+    fn pd_error_sets_contain_simulated_errors() {
+        let reach = ErrorReach::new(&[5.0], &[60.0], &[0.0], &[0.5], 4e-3, 100).unwrap();
+        check(&reach, [0.0, 2e-3, -0.01], [0.0, 1e-4, 1e-3], 0.5);
+        // stiffer gains, complex poles
+        let reach = ErrorReach::new(&[400.0], &[20.0], &[0.0], &[2.0], 4e-3, 100).unwrap();
+        check(&reach, [0.0, -1e-3, 0.05], [0.0, 1e-5, 1e-4], 2.0);
+    }
+
+    #[test]
+    fn pid_error_sets_contain_simulated_errors() {
+        let reach = ErrorReach::new(&[100.0], &[20.0], &[50.0], &[1.0], 4e-3, 100).unwrap();
+        check(&reach, [1e-3, 2e-3, -0.01], [0.0, 1e-4, 1e-3], 1.0);
+    }
+
+    #[test]
+    fn without_disturbance_and_uncertainty_the_sets_are_thin() {
+        let reach = ErrorReach::new(&[5.0], &[60.0], &[0.0], &[0.0], 4e-3, 50).unwrap();
+        let init = InitialError { center: [0.0, 1e-3, 0.0].map(Interval::point), radius: [0.0; 3] };
+        let b = reach.joints[0].interval(&init, 10);
+        // e moves by at most |ė|·δ over an interval, ė is O(e·Kp·δ)
+        assert!(b.e.width() < 1e-5, "{:?}", b.e);
+        assert!(b.e.contains(1e-3 * 0.99) || b.e.lo() < 1e-3);
+    }
+
+    #[test]
+    fn bad_parameters_are_refused() {
+        assert!(matches!(ErrorReach::new(&[5.0], &[60.0], &[0.0], &[-1.0], 4e-3, 10), Err(ReachError::BadDisturbance { .. })));
+        assert!(matches!(ErrorReach::new(&[5.0], &[60.0], &[0.0], &[1.0], 4e-3, 0), Err(ReachError::NoSteps)));
+        assert!(matches!(ErrorReach::new(&[5.0], &[60.0, 1.0], &[0.0], &[1.0], 4e-3, 10), Err(ReachError::Length { .. })));
+    }
+}
