@@ -63,6 +63,9 @@ pub struct JointErrorReach {
     pub ki: f64,
     /// Disturbance bound `W_j`, rad/s².
     pub w: f64,
+    /// `max_k Σ_i |(Φ_kᵀ d)_i|` per direction: how much a jump of the error
+    /// state (at most 1 in every component) can move each bound later.
+    pub jump_gain: [f64; DIRECTIONS],
     steps: Vec<[DirectionStep; DIRECTIONS]>,
 }
 
@@ -165,6 +168,7 @@ impl JointErrorReach {
         };
         let mut phi = IMat3::identity();
         let mut input_acc = [Interval::ZERO; DIRECTIONS];
+        let mut jump_gain = [0.0f64; DIRECTIONS];
         let mut out = Vec::with_capacity(steps);
         for _ in 0..steps {
             let next = phi * taylor.phi;
@@ -178,17 +182,30 @@ impl JointErrorReach {
             for (k, d) in dirs.iter().enumerate() {
                 let a0 = mat_t_vec(&phi, d);
                 input_acc[k] += input_support(&a0); // j = current step: Φ_kᵀ d
+                let a1 = mat_t_vec(&next, d);
+                let af = mat_t_vec(&fphi, d);
+                // sup over t ∈ [t_k, t_k+1] of Σ|(Φ(t)ᵀd)_i| ≤ max(|a0|, |a1|) + |af|
+                let l1 = |v: &IVec3| v.iter().map(|x| Interval::point(x.mag())).sum::<Interval>();
+                let gain = (Interval::point(l1(&a0).hi().max(l1(&a1).hi())) + l1(&af)).hi();
+                jump_gain[k] = jump_gain[k].max(gain);
                 row[k] = DirectionStep {
                     a0,
-                    a1: mat_t_vec(&next, d),
-                    af: mat_t_vec(&fphi, d),
+                    a1,
+                    af,
                     input: input_acc[k].hi(),
                 };
             }
             out.push(row);
             phi = next;
         }
-        Ok(JointErrorReach { kp, kv, ki, w, steps: out })
+        Ok(JointErrorReach {
+            kp,
+            kv,
+            ki,
+            w,
+            jump_gain,
+            steps: out,
+        })
     }
 
     /// Bounds of `e`, `ė` and the feedback over time interval `k`

@@ -8,7 +8,7 @@
 //! `B G² q̇_i + G·Tc(sign(G q̇_i))` on each joint. O(n) per call, no allocation.
 
 use super::data::Data;
-use super::kinematics::{joint_angle, joint_axis_component, rot_apply, rot_t_apply};
+use super::kinematics::{joint_angle, joint_axis_component, rot_apply, rot_t_apply, rx_t};
 use super::model::RobotModel;
 use super::spatial::{V3, add, cross, cross_cst, cst3, mat_vec_cst, scale_cst, sub, zero3};
 use crate::scalar::Scalar;
@@ -76,10 +76,15 @@ pub fn rnea_terms<S: Scalar>(
         q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n,
         "rnea: slices must have the model's DOF length"
     );
+    // The base is at rest: ω₀ = ω̇₀ = 0, so link 1's angular velocity and
+    // acceleration are just Rx(α)ᵀ of the joint's own (Rz(θ)ᵀ leaves z alone),
+    // and a vertical gravity vector passes Rz(θ)ᵀ unchanged too — exact, and
+    // fewer interval operations.
     let mut w: V3<S> = zero3();
     let mut wd: V3<S> = zero3();
+    let g = model.gravity;
+    let vertical_gravity = !terms.gravity || (g[0] == 0.0 && g[1] == 0.0);
     let mut vd: V3<S> = if terms.gravity {
-        let g = model.gravity;
         cst3([-g[0], -g[1], -g[2]])
     } else {
         zero3()
@@ -89,19 +94,30 @@ pub fn rnea_terms<S: Scalar>(
         let (s, c) = joint_angle(dh, q[i]).sin_cos();
         let (qdi, qddi) = (qd[i], qdd[i]);
         // ω_i = Rᵀ(ω_{i-1} + z q̇_i);  ω̇_i = Rᵀ(ω̇_{i-1} + z q̈_i + ω_{i-1} × z q̇_i)
-        let w_new = rot_t_apply(dh, s, c, [w[0], w[1], w[2] + qdi]);
-        let wd_new = rot_t_apply(
-            dh,
-            s,
-            c,
-            [wd[0] + w[1] * qdi, wd[1] - w[0] * qdi, wd[2] + qddi],
-        );
+        let (w_new, wd_new) = if i == 0 {
+            (
+                rx_t(dh, [S::zero(), S::zero(), qdi]),
+                rx_t(dh, [S::zero(), S::zero(), qddi]),
+            )
+        } else {
+            (
+                rot_t_apply(dh, s, c, [w[0], w[1], w[2] + qdi]),
+                rot_t_apply(
+                    dh,
+                    s,
+                    c,
+                    [wd[0] + w[1] * qdi, wd[1] - w[0] * qdi, wd[2] + qddi],
+                ),
+            )
+        };
+        let vd_rot = if i == 0 && vertical_gravity {
+            rx_t(dh, vd)
+        } else {
+            rot_t_apply(dh, s, c, vd)
+        };
         // acceleration of the frame origin: Rᵀ v̇_{i-1} + ω̇ × p* + ω × (ω × p*)
         let wp = cross_pstar(dh, w_new);
-        let vd_new = add(
-            add(rot_t_apply(dh, s, c, vd), cross_pstar(dh, wd_new)),
-            cross(w_new, wp),
-        );
+        let vd_new = add(add(vd_rot, cross_pstar(dh, wd_new)), cross(w_new, wp));
         // acceleration of the centre of mass
         let acc_com = add(
             add(vd_new, cross_cst(wd_new, link.com)),
@@ -122,23 +138,26 @@ pub fn rnea_terms<S: Scalar>(
     for i in (0..n).rev() {
         let link = &model.links[i];
         let dh = &link.dh;
-        let (fr, nr) = if i + 1 < n {
+        // n_i = R n_{i+1} + p* × R f_{i+1} + (p* + r) × F_i + N_i,  f_i = R f_{i+1} + F_i
+        // (with a × k = −k × a for the constant vectors p*, r); the tip link
+        // has no successor, so its terms from link i+1 vanish exactly.
+        let fi = data.force[i];
+        if i + 1 < n {
             // bring link i+1's force and moment into frame i
             let dn = &model.links[i + 1].dh;
             let (sn, cn) = data.sc[i + 1];
-            (rot_apply(dn, sn, cn, f), rot_apply(dn, sn, cn, nn))
+            let (fr, nr) = (rot_apply(dn, sn, cn, f), rot_apply(dn, sn, cn, nn));
+            let lever = add(
+                add(cross_pstar(dh, fr), cross_pstar(dh, fi)),
+                cross_cst(fi, link.com),
+            );
+            nn = add(sub(nr, lever), data.moment[i]);
+            f = add(fr, fi);
         } else {
-            (zero3(), zero3())
-        };
-        // n_i = R n_{i+1} + p* × R f_{i+1} + (p* + r) × F_i + N_i,  f_i = R f_{i+1} + F_i
-        // (with a × k = −k × a for the constant vectors p*, r)
-        let fi = data.force[i];
-        let lever = add(
-            add(cross_pstar(dh, fr), cross_pstar(dh, fi)),
-            cross_cst(fi, link.com),
-        );
-        nn = add(sub(nr, lever), data.moment[i]);
-        f = add(fr, data.force[i]);
+            let lever = add(cross_pstar(dh, fi), cross_cst(fi, link.com));
+            nn = sub(data.moment[i], lever);
+            f = fi;
+        }
         let mut t = joint_axis_component(dh, nn);
         let m = &link.motor;
         t += qdd[i].mul_f64(m.inertia * m.gear_ratio * m.gear_ratio);
