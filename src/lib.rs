@@ -10,12 +10,17 @@
 //! * [`robot`] — the robot file, kinematics and rigid-body dynamics;
 //! * [`trajectory`] — piecewise polynomials with sound ranges, quintics,
 //!   reduce/restore speed, category-2 stops;
-//! * [`reach`] — reachable sets of the error dynamics under computed torque.
+//! * [`reach`] — reachable sets of the error dynamics under computed torque,
+//!   and their image in Cartesian space;
+//! * [`human`] — reachable sets of the human (light curtains);
+//! * [`verify`] — the verifier: Def. 3 for every candidate with its stop.
 #![warn(missing_docs)]
 
+pub mod human;
 pub mod interval;
 pub mod reach;
 pub mod robot;
 pub mod scalar;
 pub mod trajectory;
+pub mod verify;
 pub mod zonotope;

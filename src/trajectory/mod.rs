@@ -28,7 +28,8 @@ mod stop;
 
 pub use error::{Quantity, TrajectoryError};
 pub use piecewise::{
-    ContinuityTolerance, MIN_PIECE_DURATION, Piece, StateRanges, Trajectory, check_continuity,
+    ContinuityTolerance, MIN_PIECE_DURATION, Piece, StateRanges, Timeline, Trajectory,
+    check_continuity,
 };
 pub use polynomial::{MAX_COEFFS, MAX_DEGREE, Polynomial, REFINEMENT_BUDGET};
 pub use quintic::{hermite_quintic, quintic_piece, rest_to_rest, rest_to_rest_quintic};

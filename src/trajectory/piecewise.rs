@@ -992,3 +992,79 @@ mod tests {
         assert_eq!(both.pieces.len(), 4);
     }
 }
+
+/// A trajectory with its pieces located in global time once (start times as
+/// enclosures of the exact sums of durations), for repeated range queries
+/// without re-summing. [`Timeline::piece_ranges`] keeps the pieces apart, so a
+/// discontinuous acceleration at a join (a stop starting from an accelerating
+/// state) does not smear one piece's values over the other's time.
+#[derive(Clone, Debug)]
+pub struct Timeline<'a> {
+    traj: &'a Trajectory,
+    starts: Vec<Interval>,
+    end: Interval,
+}
+
+impl<'a> Timeline<'a> {
+    /// Locates the pieces of `traj`; errors on a bad duration or no pieces.
+    pub fn new(traj: &'a Trajectory) -> Result<Self, TrajectoryError> {
+        if traj.pieces.is_empty() {
+            return Err(TrajectoryError::NoPieces {
+                field: "pieces".into(),
+            });
+        }
+        let mut starts = Vec::with_capacity(traj.pieces.len());
+        let mut s = Interval::ZERO;
+        for (i, p) in traj.pieces.iter().enumerate() {
+            starts.push(s);
+            s += Interval::point(checked_duration(p, i)?);
+        }
+        Ok(Timeline { traj, starts, end: s })
+    }
+
+    /// An enclosure of the exact end time, s.
+    pub fn end(&self) -> Interval {
+        self.end
+    }
+
+    /// Sound ranges of `q`, `qd`, `qdd` over global times `[ta, tb]` (s), one
+    /// entry per piece that may be active then, each over that piece's share of
+    /// the window only. Together they cover every instant of `[ta, tb]` that
+    /// lies in the trajectory; times past the end get the end state.
+    pub fn piece_ranges(&self, ta: f64, tb: f64) -> Vec<StateRanges> {
+        let first = self.starts.partition_point(|s| s.hi() < ta).saturating_sub(1);
+        let mut out = Vec::with_capacity(2);
+        for i in first..self.traj.pieces.len() {
+            let p = &self.traj.pieces[i];
+            let s = self.starts[i];
+            if s.lo() > tb {
+                break;
+            }
+            let d = p.duration;
+            let piece_end = s + Interval::point(d);
+            if ta > piece_end.hi() {
+                continue;
+            }
+            let lo = (Interval::point(ta) - s).lo().max(0.0);
+            let hi = (Interval::point(tb) - s).hi().min(d);
+            if lo > hi {
+                continue;
+            }
+            out.push(StateRanges {
+                q: p.derivative_ranges(0, lo, hi),
+                qd: p.derivative_ranges(1, lo, hi),
+                qdd: p.derivative_ranges(2, lo, hi),
+            });
+        }
+        if out.is_empty() {
+            let p = self.traj.pieces.last().expect("non-empty");
+            let d = p.duration;
+            out.push(StateRanges {
+                q: p.derivative_ranges(0, d, d),
+                qd: p.derivative_ranges(1, d, d),
+                qdd: p.derivative_ranges(2, d, d),
+            });
+        }
+        out
+    }
+}

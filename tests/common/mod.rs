@@ -2,6 +2,9 @@
 //! random states inside the PUMA 560's limits.
 #![allow(dead_code)]
 
+pub mod plant;
+pub mod scenario;
+
 use reachguard::robot::RobotModel;
 
 /// SplitMix64: deterministic, seedable, no dependency.

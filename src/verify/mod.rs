@@ -1,0 +1,26 @@
+//! The verifier (paper Def. 3, Secs. V–VI): which candidates are provably safe.
+//!
+//! * `wire` — the request and response of the wire contract (serde);
+//! * `validate` — every field checked, errors name their path;
+//! * `config` — time step, horizon, braking grid, defaults;
+//! * `disturbance` — a table-free sound bound of `W = H⁻¹ τ_ME`;
+//! * `torque` — the torque engines (cell table, direct interval RNEA);
+//! * `verifier` — [`Verifier`]: reachable sets along committed + candidate +
+//!   stop, the braking search of Fig. 4, and the checks of Def. 3.
+
+mod config;
+mod disturbance;
+mod torque;
+mod validate;
+mod verifier;
+mod wire;
+
+pub use config::{BrakingConfig, VerifierConfig};
+pub use disturbance::rotor_disturbance_bound;
+pub use torque::{TorqueEngine, TorqueError};
+pub use validate::ValidationError;
+pub use verifier::{Verifier, VerifierSetupError, VerifyError};
+pub use wire::{
+    CandidateIn, HumanIn, LightCurtainIn, LinkSetOut, OptionsIn, Reason, SetOut, StateIn,
+    TorqueBoundsOut, UncertaintyIn, Verdict, VerifyRequest, VerifyResponse,
+};

@@ -1,0 +1,236 @@
+//! Validation of a verify request against the robot and the settings: every
+//! field is checked and an error names its path (`candidates[1].trajectory.pieces[3].coeffs`).
+
+use super::config::VerifierConfig;
+use super::wire::VerifyRequest;
+use crate::human::{LightCurtain, LightCurtains};
+use crate::robot::{ControlLaw, RobotModel};
+use crate::trajectory::{ContinuityTolerance, Trajectory, TrajectoryError};
+
+/// A request that does not satisfy the contract.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{field}: {message}")]
+pub struct ValidationError {
+    /// Path of the offending field.
+    pub field: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ValidationError {
+    pub(crate) fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        ValidationError {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    fn from_trajectory(prefix: &str, e: TrajectoryError) -> Self {
+        let e = e.prefixed(prefix);
+        ValidationError::new(e.field(), e.message())
+    }
+}
+
+/// A candidate after validation.
+#[derive(Clone, Debug)]
+pub(crate) enum CandidatePlan {
+    /// Follow this trajectory for one cycle, then stop.
+    Move(Trajectory),
+    /// Stop from the end of `committed`.
+    Stop,
+}
+
+/// A validated request.
+#[derive(Clone, Debug)]
+pub(crate) struct Validated {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub integral: Vec<f64>,
+    pub uq: Vec<f64>,
+    pub uqd: Vec<f64>,
+    pub committed: Trajectory,
+    pub candidates: Vec<(String, CandidatePlan)>,
+    pub human: LightCurtains,
+    pub include_sets: bool,
+}
+
+fn joint_vector(field: &str, v: &[f64], n: usize, nonneg: bool) -> Result<(), ValidationError> {
+    if v.len() != n {
+        return Err(ValidationError::new(
+            field,
+            format!("expected {n} values (one per joint), got {}", v.len()),
+        ));
+    }
+    for (i, &x) in v.iter().enumerate() {
+        if !x.is_finite() || (nonneg && x < 0.0) {
+            let need = if nonneg { "finite and >= 0" } else { "finite" };
+            return Err(ValidationError::new(
+                format!("{field}[{i}]"),
+                format!("must be {need}, got {x}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn trajectory(
+    field: &str,
+    t: &Trajectory,
+    n: usize,
+    cfg: &VerifierConfig,
+) -> Result<(), ValidationError> {
+    if t.pieces.len() > cfg.max_pieces {
+        return Err(ValidationError::new(
+            format!("{field}.pieces"),
+            format!("at most {} pieces, got {}", cfg.max_pieces, t.pieces.len()),
+        ));
+    }
+    t.validate(n)
+        .map_err(|e| ValidationError::from_trajectory(field, e))?;
+    for (i, p) in t.pieces.iter().enumerate() {
+        if p.duration > cfg.max_horizon {
+            return Err(ValidationError::new(
+                format!("{field}.pieces[{i}].duration"),
+                format!(
+                    "must be at most the horizon {} s, got {}",
+                    cfg.max_horizon, p.duration
+                ),
+            ));
+        }
+    }
+    let tol = ContinuityTolerance::uniform(cfg.continuity_tolerance);
+    t.check_internal_continuity(&tol)
+        .map_err(|e| ValidationError::from_trajectory(field, e))
+}
+
+/// Checks `req` for `model` and `cfg`.
+pub(crate) fn validate(
+    req: &VerifyRequest,
+    model: &RobotModel,
+    cfg: &VerifierConfig,
+) -> Result<Validated, ValidationError> {
+    let n = model.dof();
+    joint_vector("state.q", &req.state.q, n, false)?;
+    joint_vector("state.qd", &req.state.qd, n, false)?;
+    let integral = match (&req.state.integral, model.controller.law) {
+        (Some(v), ControlLaw::Pid) => {
+            joint_vector("state.integral", v, n, false)?;
+            v.clone()
+        }
+        (None, ControlLaw::Pid) => {
+            return Err(ValidationError::new(
+                "state.integral",
+                "required: the robot runs PID computed torque",
+            ));
+        }
+        (Some(v), ControlLaw::Pd) => {
+            joint_vector("state.integral", v, n, false)?;
+            if v.iter().any(|&x| x != 0.0) {
+                return Err(ValidationError::new(
+                    "state.integral",
+                    "must be omitted (or zero): the robot runs PD computed torque",
+                ));
+            }
+            vec![0.0; n]
+        }
+        (None, ControlLaw::Pd) => vec![0.0; n],
+    };
+    let (uq, uqd) = match &req.state_uncertainty {
+        Some(u) => {
+            joint_vector("state_uncertainty.q", &u.q, n, true)?;
+            joint_vector("state_uncertainty.qd", &u.qd, n, true)?;
+            (u.q.clone(), u.qd.clone())
+        }
+        None => (
+            model.state_uncertainty.q.clone(),
+            model.state_uncertainty.qd.clone(),
+        ),
+    };
+    trajectory("committed", &req.committed, n, cfg)?;
+    let t_committed = req.committed.total_duration();
+    if t_committed > cfg.max_horizon {
+        return Err(ValidationError::new(
+            "committed",
+            format!("lasts {t_committed} s, longer than the horizon {} s", cfg.max_horizon),
+        ));
+    }
+    if req.candidates.is_empty() {
+        return Err(ValidationError::new("candidates", "must not be empty"));
+    }
+    if req.candidates.len() > cfg.max_candidates {
+        return Err(ValidationError::new(
+            "candidates",
+            format!("at most {} candidates, got {}", cfg.max_candidates, req.candidates.len()),
+        ));
+    }
+    let tol = ContinuityTolerance::uniform(cfg.continuity_tolerance);
+    let mut candidates = Vec::with_capacity(req.candidates.len());
+    for (i, c) in req.candidates.iter().enumerate() {
+        let field = format!("candidates[{i}]");
+        if c.name.trim().is_empty() {
+            return Err(ValidationError::new(format!("{field}.name"), "must not be empty"));
+        }
+        let plan = match (&c.trajectory, c.stop) {
+            (Some(_), true) => {
+                return Err(ValidationError::new(
+                    field,
+                    "give either a trajectory or stop: true, not both",
+                ));
+            }
+            (None, false) => {
+                return Err(ValidationError::new(
+                    field,
+                    "needs a trajectory or stop: true",
+                ));
+            }
+            (None, true) => CandidatePlan::Stop,
+            (Some(t), false) => {
+                let tf = format!("{field}.trajectory");
+                trajectory(&tf, t, n, cfg)?;
+                req.committed
+                    .check_continuity(t, &tol)
+                    .map_err(|e| ValidationError::from_trajectory(&tf, e))?;
+                let total = t_committed + t.total_duration();
+                if total > cfg.max_horizon {
+                    return Err(ValidationError::new(
+                        tf,
+                        format!(
+                            "committed and candidate last {total} s, longer than the horizon {} s",
+                            cfg.max_horizon
+                        ),
+                    ));
+                }
+                CandidatePlan::Move(t.clone())
+            }
+        };
+        candidates.push((c.name.clone(), plan));
+    }
+    let human = LightCurtains {
+        curtains: req
+            .human
+            .light_curtains
+            .iter()
+            .map(|c| LightCurtain {
+                normal: c.normal,
+                offset: c.offset,
+                since_clear: c.since_clear,
+            })
+            .collect(),
+        v_max: req.human.v_max.unwrap_or(cfg.default_v_max),
+        response_time: req.human.response_time.unwrap_or(cfg.default_response_time),
+    };
+    human
+        .validate()
+        .map_err(|e| ValidationError::new(format!("human.{}", e.field), e.message))?;
+    Ok(Validated {
+        q: req.state.q.clone(),
+        qd: req.state.qd.clone(),
+        integral,
+        uq,
+        uqd,
+        committed: req.committed.clone(),
+        candidates,
+        human,
+        include_sets: req.options.include_sets,
+    })
+}

@@ -1,0 +1,217 @@
+//! The wire contract of `POST /v1/verify` (DESIGN.md) as Rust types: the
+//! request a cell controller sends every major cycle and the response. Field
+//! names are the JSON names; the gRPC messages mirror them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::trajectory::Trajectory;
+use crate::zonotope::Zonotope;
+
+/// The measured state at `t_k`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateIn {
+    /// Joint positions, rad.
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s.
+    pub qd: Vec<f64>,
+    /// The controller's integrated error `∫e dt`, rad·s (PID only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integral: Option<Vec<f64>>,
+}
+
+/// Half-widths of the measurement error of the state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintyIn {
+    /// Joint positions, rad.
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s.
+    pub qd: Vec<f64>,
+}
+
+/// One candidate for `[t_k+1, t_k+2]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CandidateIn {
+    /// A name for the verdict (`follow`, `reduce`, `stop`, …).
+    pub name: String,
+    /// The trajectory; absent for a stop candidate.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Trajectory>,
+    /// `true`: brake from `t_k+1` (the end of `committed`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub stop: bool,
+}
+
+/// One light curtain.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LightCurtainIn {
+    /// Unit normal pointing from the robot to the human side (base frame).
+    pub normal: [f64; 3],
+    /// Plane offset `d`, m: the plane is `nᵀx = d`.
+    pub offset: f64,
+    /// Time since the curtain was last seen clear, s (0 when clear).
+    #[serde(default)]
+    pub since_clear: f64,
+}
+
+/// The human sensor data.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HumanIn {
+    /// The light curtains guarding the cell.
+    #[serde(default)]
+    pub light_curtains: Vec<LightCurtainIn>,
+    /// Maximum human speed, m/s (default: service configuration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub v_max: Option<f64>,
+    /// Curtain response time, s (default: service configuration).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub response_time: Option<f64>,
+}
+
+/// Request options.
+#[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptionsIn {
+    /// Return the reachable sets of every checked time interval.
+    #[serde(default)]
+    pub include_sets: bool,
+}
+
+/// `POST /v1/verify`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerifyRequest {
+    /// The measured state at `t_k`.
+    pub state: StateIn,
+    /// Measurement error (default: the robot file's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub state_uncertainty: Option<UncertaintyIn>,
+    /// The desired trajectory for `[t_k, t_k+1]`, verified in the previous cycle.
+    pub committed: Trajectory,
+    /// Candidates for `[t_k+1, t_k+2]`, in order of preference.
+    pub candidates: Vec<CandidateIn>,
+    /// The human.
+    #[serde(default)]
+    pub human: HumanIn,
+    /// Options.
+    #[serde(default)]
+    pub options: OptionsIn,
+}
+
+/// Why a candidate is or is not safe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reason {
+    /// Safe: Def. 3 holds until stationary.
+    Ok,
+    /// The robot's set may touch the human's while moving.
+    Collision,
+    /// A joint may leave its limits.
+    JointLimit,
+    /// A joint may exceed its velocity limit.
+    VelocityLimit,
+    /// The demanded torque may exceed the limits.
+    TorqueLimit,
+    /// The robot does not become stationary within the horizon.
+    NoStop,
+}
+
+/// Per-joint torque bounds, N·m.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TorqueBoundsOut {
+    /// Lower bounds.
+    pub lo: Vec<f64>,
+    /// Upper bounds.
+    pub hi: Vec<f64>,
+}
+
+/// A link's reachable set over one time interval.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LinkSetOut {
+    /// Centre, m (base frame).
+    pub center: [f64; 3],
+    /// Generators, m.
+    pub generators: Vec<[f64; 3]>,
+}
+
+impl From<&Zonotope<3>> for LinkSetOut {
+    fn from(z: &Zonotope<3>) -> Self {
+        let c = z.center();
+        LinkSetOut {
+            center: [c[0], c[1], c[2]],
+            generators: z.generators().iter().map(|g| [g[0], g[1], g[2]]).collect(),
+        }
+    }
+}
+
+/// The reachable set over one checked time interval.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SetOut {
+    /// Interval start, s after `t_k`.
+    pub t0: f64,
+    /// Interval end, s.
+    pub t1: f64,
+    /// Joint position bounds, rad.
+    pub q_lo: Vec<f64>,
+    /// Joint position bounds, rad.
+    pub q_hi: Vec<f64>,
+    /// Joint velocity bounds, rad/s.
+    pub qd_lo: Vec<f64>,
+    /// Joint velocity bounds, rad/s.
+    pub qd_hi: Vec<f64>,
+    /// Demanded torque bounds, N·m (absent when torques were not evaluated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_lo: Option<Vec<f64>>,
+    /// Demanded torque bounds, N·m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tau_hi: Option<Vec<f64>>,
+    /// Computed-torque input `ν` bounds, rad/s².
+    pub nu_lo: Vec<f64>,
+    /// Computed-torque input `ν` bounds, rad/s².
+    pub nu_hi: Vec<f64>,
+    /// One zonotope per link, base frame.
+    pub links: Vec<LinkSetOut>,
+}
+
+/// The verdict on one candidate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// The candidate's name.
+    pub name: String,
+    /// Proven safe (Def. 3 until stationary, with the planned stop).
+    pub safe: bool,
+    /// Why.
+    pub reason: Reason,
+    /// Start of the first interval that violates, s after `t_k`.
+    pub violation_time: Option<f64>,
+    /// Braking time of the planned stop, s.
+    pub braking_time: Option<f64>,
+    /// When the robot is proven stationary, s after `t_k`.
+    pub stationary_time: Option<f64>,
+    /// Least margin between robot and human sets over the checked horizon, m
+    /// (a sound lower bound; negative when they may intersect; `null` without
+    /// a human).
+    pub clearance: Option<f64>,
+    /// Hull of the demanded torque bounds over the checked horizon.
+    pub torque_bounds: Option<TorqueBoundsOut>,
+    /// The planned stop (from the candidate's end).
+    pub stop: Option<Trajectory>,
+    /// The reachable sets, when requested.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sets: Option<Vec<SetOut>>,
+}
+
+/// The response.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VerifyResponse {
+    /// Index of the first safe candidate in request order, `null` when none.
+    pub selected: Option<usize>,
+    /// One verdict per candidate, in request order.
+    pub verdicts: Vec<Verdict>,
+    /// Computation time, µs.
+    pub compute_us: u64,
+}

@@ -1,0 +1,64 @@
+//! Building verify requests for the PUMA 560: quintic master trajectories,
+//! committed and candidate slices, light curtains.
+#![allow(dead_code)]
+
+use reachguard::trajectory::{Trajectory, rest_to_rest};
+use reachguard::verify::{
+    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifyRequest,
+};
+
+/// A rest-to-rest quintic master from `a` to `b` over `t` seconds.
+pub fn master(a: &[f64], b: &[f64], t: f64) -> Trajectory {
+    rest_to_rest(a, b, t).expect("valid master")
+}
+
+/// A request at time `t0` along `m` with a major cycle `cycle`: the state is
+/// the desired state at `t0` (plus `offset` on q), committed = `[t0, t0+cycle]`,
+/// a "follow" candidate `[t0+cycle, t0+2 cycle]` and a "stop" candidate.
+pub fn request_along(
+    m: &Trajectory,
+    t0: f64,
+    cycle: f64,
+    curtains: Vec<LightCurtainIn>,
+    include_sets: bool,
+) -> VerifyRequest {
+    let s = m.state_at(t0).unwrap();
+    let committed = m.slice(t0, t0 + cycle).unwrap();
+    let follow = m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap();
+    VerifyRequest {
+        state: StateIn {
+            q: s.q.clone(),
+            qd: s.qd.clone(),
+            integral: None,
+        },
+        state_uncertainty: None,
+        committed,
+        candidates: vec![
+            CandidateIn {
+                name: "follow".into(),
+                trajectory: Some(follow),
+                stop: false,
+            },
+            CandidateIn {
+                name: "stop".into(),
+                trajectory: None,
+                stop: true,
+            },
+        ],
+        human: HumanIn {
+            light_curtains: curtains,
+            v_max: Some(2.0),
+            response_time: Some(0.05),
+        },
+        options: OptionsIn { include_sets },
+    }
+}
+
+/// The paper's light curtain: normal x, offset `d`.
+pub fn curtain_x(d: f64) -> LightCurtainIn {
+    LightCurtainIn {
+        normal: [1.0, 0.0, 0.0],
+        offset: d,
+        since_clear: 0.0,
+    }
+}

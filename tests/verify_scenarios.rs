@@ -1,0 +1,179 @@
+//! Scenario tests of the verifier with known answers (issue #3): far from the
+//! curtain `follow` is safe; moving fast towards a close curtain `follow` is
+//! unsafe by collision while `stop` is safe; a stop that needs more torque than
+//! the motors have is `torque_limit`; a trajectory leaving the joint limits is
+//! `joint_limit`; and bad requests are refused with the field named.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::scenario::{curtain_x, master, request_along};
+use reachguard::robot::RobotModel;
+use reachguard::verify::{
+    BrakingConfig, Reason, TorqueEngine, Verifier, VerifierConfig, VerifyError, rotor_disturbance_bound,
+};
+
+fn verifier(config: VerifierConfig) -> Verifier {
+    let model = Arc::new(RobotModel::puma560());
+    let w = rotor_disturbance_bound(&model).unwrap();
+    Verifier::new(model, &w, TorqueEngine::Direct, config).unwrap()
+}
+
+#[test]
+fn far_from_the_curtain_follow_is_safe() {
+    let v = verifier(VerifierConfig::default());
+    // waist turns slowly with the arm pointing away from the curtain (−x)
+    let a = [2.6, 0.2, -0.8, 0.0, 0.3, 0.0];
+    let b = [2.9, 0.3, -0.9, 0.2, 0.4, 0.1];
+    let m = master(&a, &b, 2.0);
+    let req = request_along(&m, 0.5, 0.1, vec![curtain_x(2.5)], false);
+    let resp = v.verify(&req).unwrap();
+    let f = &resp.verdicts[0];
+    assert!(f.safe, "{f:?}");
+    assert_eq!(f.reason, Reason::Ok);
+    assert_eq!(resp.selected, Some(0));
+    let c = f.clearance.unwrap();
+    assert!(c > 0.0 && c < 3.0, "clearance {c}");
+    assert!(f.stationary_time.unwrap() > 0.2);
+    assert!(f.braking_time.is_some() && f.stop.is_some());
+    let tb = f.torque_bounds.as_ref().unwrap();
+    for j in 0..6 {
+        assert!(tb.lo[j] <= tb.hi[j]);
+    }
+    assert!(resp.verdicts[1].safe, "{:?}", resp.verdicts[1]);
+}
+
+#[test]
+fn fast_towards_a_close_curtain_follow_collides_and_stop_is_safe() {
+    let v = verifier(VerifierConfig::default());
+    // arm stretched towards +x, waist swinging towards the curtain at 0.75 rad/s
+    let a = [-1.4, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let b = [-0.2, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let m = master(&a, &b, 2.4);
+    let req = request_along(&m, 1.1, 0.1, vec![curtain_x(1.2)], false);
+    let resp = v.verify(&req).unwrap();
+    let (follow, stop) = (&resp.verdicts[0], &resp.verdicts[1]);
+    assert!(!follow.safe, "{follow:?}");
+    assert_eq!(follow.reason, Reason::Collision, "{follow:?}");
+    assert!(follow.violation_time.is_some());
+    assert!(follow.clearance.unwrap() <= 0.0);
+    assert!(stop.safe, "{stop:?}");
+    assert_eq!(resp.selected, Some(1));
+}
+
+#[test]
+fn a_stop_beyond_the_motor_torques_is_torque_limit() {
+    // only very short braking times: decelerating the shoulder at ~60 rad/s²
+    let config = VerifierConfig {
+        braking: BrakingConfig {
+            t_min: 0.02,
+            t_max: 0.02,
+            step: 0.02,
+        },
+        ..VerifierConfig::default()
+    };
+    let v = verifier(config);
+    let a = [0.0, -0.3, -1.0, 0.0, 0.0, 0.0];
+    let b = [0.0, 1.2, -1.0, 0.0, 0.0, 0.0];
+    let m = master(&a, &b, 2.0);
+    let req = request_along(&m, 0.8, 0.1, vec![], false);
+    let resp = v.verify(&req).unwrap();
+    for verdict in &resp.verdicts {
+        assert!(!verdict.safe, "{verdict:?}");
+        assert_eq!(verdict.reason, Reason::TorqueLimit, "{verdict:?}");
+        let hi = &verdict.torque_bounds.as_ref().unwrap().hi;
+        let lo = &verdict.torque_bounds.as_ref().unwrap().lo;
+        assert!(hi[1] > 100.0 || lo[1] < -100.0, "shoulder torque {lo:?} {hi:?}");
+    }
+    assert_eq!(resp.selected, None);
+}
+
+#[test]
+fn leaving_the_joint_limits_is_joint_limit() {
+    let v = verifier(VerifierConfig::default());
+    // wrist bend towards its +100° limit (1.745 rad) and beyond
+    let a = [0.0, 0.3, -1.0, 0.0, 1.5, 0.0];
+    let b = [0.0, 0.3, -1.0, 0.0, 1.9, 0.0];
+    let m = master(&a, &b, 0.8);
+    let req = request_along(&m, 0.35, 0.1, vec![], false);
+    let resp = v.verify(&req).unwrap();
+    let f = &resp.verdicts[0];
+    assert!(!f.safe);
+    assert_eq!(f.reason, Reason::JointLimit, "{f:?}");
+    let t = f.violation_time.unwrap();
+    assert!(t > 0.0 && t < 0.3, "violation at {t}");
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count() {
+    let v = verifier(VerifierConfig::default());
+    let a = [-1.2, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let b = [0.0, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let m = master(&a, &b, 1.6);
+    let req = request_along(&m, 0.55, 0.1, vec![curtain_x(1.6)], true);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut r = pool.install(|| v.verify(&req).unwrap());
+        r.compute_us = 0;
+        serde_json::to_string(&r).unwrap()
+    };
+    assert_eq!(run(1), run(4));
+}
+
+#[test]
+fn sets_cover_the_checked_horizon() {
+    let v = verifier(VerifierConfig::default());
+    let a = [2.6, 0.2, -0.8, 0.0, 0.3, 0.0];
+    let b = [2.9, 0.3, -0.9, 0.2, 0.4, 0.1];
+    let m = master(&a, &b, 2.0);
+    let req = request_along(&m, 0.5, 0.1, vec![curtain_x(2.5)], true);
+    let resp = v.verify(&req).unwrap();
+    let f = &resp.verdicts[0];
+    let sets = f.sets.as_ref().unwrap();
+    assert!(!sets.is_empty());
+    assert!(sets[0].t0 == 0.0);
+    for w in sets.windows(2) {
+        assert!(w[1].t0 <= w[0].t1, "gap between {} and {}", w[0].t1, w[1].t0);
+    }
+    let last = sets.last().unwrap();
+    assert!(last.t1 >= f.stationary_time.unwrap() - 1e-9);
+    for s in sets {
+        assert_eq!(s.links.len(), 6);
+        for j in 0..6 {
+            assert!(s.q_lo[j] <= s.q_hi[j] && s.qd_lo[j] <= s.qd_hi[j]);
+        }
+    }
+}
+
+#[test]
+fn bad_requests_name_the_field() {
+    let v = verifier(VerifierConfig::default());
+    let m = master(&[0.0; 6], &[0.5; 6], 2.0);
+    let base = request_along(&m, 0.5, 0.1, vec![curtain_x(2.0)], false);
+    let field_of = |req: &reachguard::verify::VerifyRequest| match v.verify(req) {
+        Err(VerifyError::Invalid(e)) => e.field,
+        other => panic!("expected a validation error, got {other:?}"),
+    };
+    let mut r = base.clone();
+    r.state.q[2] = f64::NAN;
+    assert_eq!(field_of(&r), "state.q[2]");
+    let mut r = base.clone();
+    r.state.qd.pop();
+    assert_eq!(field_of(&r), "state.qd");
+    let mut r = base.clone();
+    r.candidates.clear();
+    assert_eq!(field_of(&r), "candidates");
+    let mut r = base.clone();
+    r.committed.pieces[0].duration = -0.1;
+    assert_eq!(field_of(&r), "committed.pieces[0].duration");
+    let mut r = base.clone();
+    r.candidates[0].trajectory.as_mut().unwrap().pieces[0].coeffs[3][0] += 0.01;
+    assert!(field_of(&r).starts_with("candidates[0].trajectory"), "{}", field_of(&r));
+    let mut r = base.clone();
+    r.human.light_curtains[0].normal = [0.0, 0.0, 2.0];
+    assert_eq!(field_of(&r), "human.light_curtains[0].normal");
+    let mut r = base.clone();
+    r.candidates[1].stop = false;
+    assert_eq!(field_of(&r), "candidates[1]");
+}
