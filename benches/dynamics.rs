@@ -20,7 +20,14 @@ fn bench_dynamics(c: &mut Criterion) {
     let mut tau = vec![0.0; n];
     c.bench_function("rnea_f64", |b| {
         b.iter(|| {
-            rnea(&model, &mut data, black_box(&q), black_box(&qd), black_box(&qdd), &mut tau);
+            rnea(
+                &model,
+                &mut data,
+                black_box(&q),
+                black_box(&qd),
+                black_box(&qdd),
+                &mut tau,
+            );
             black_box(&tau);
         })
     });
@@ -44,7 +51,14 @@ fn bench_dynamics(c: &mut Criterion) {
     let mut itau = vec![Interval::ZERO; n];
     c.bench_function("rnea_interval", |b| {
         b.iter(|| {
-            rnea(&model, &mut idata, black_box(&qi), black_box(&qdi), black_box(&qddi), &mut itau);
+            rnea(
+                &model,
+                &mut idata,
+                black_box(&qi),
+                black_box(&qdi),
+                black_box(&qddi),
+                &mut itau,
+            );
             black_box(&itau);
         })
     });

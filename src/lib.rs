@@ -16,6 +16,7 @@
 //! * [`verify`] — the verifier: Def. 3 for every candidate with its stop.
 #![warn(missing_docs)]
 
+pub mod cells;
 pub mod human;
 pub mod interval;
 pub mod reach;

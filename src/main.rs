@@ -33,6 +33,20 @@ enum Command {
         #[arg(long)]
         robot: Option<PathBuf>,
     },
+    /// Build the cell table (paper Sec. VI) and write it to a file; progress
+    /// on stderr, a one-line summary (cells, seconds, bytes) on stdout.
+    Precompute {
+        /// Robot file (TOML); default: the built-in PUMA 560.
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Grid: `paper` (11025 cells), `default`, `21x21x5x5` (cells per
+        /// joint the dynamics depend on) or `q2=21,q3=21,q4=5,q5=5`.
+        #[arg(long, default_value = "default")]
+        grid: String,
+        /// Output file.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 /// Parses a comma-separated list of numbers given for `flag`.
@@ -69,9 +83,38 @@ fn dynamics(
     let zeros = vec![0.0; n];
     let qd = qd.map_or(Ok(zeros.clone()), |s| parse_list("--qd", s))?;
     let qdd = qdd.map_or(Ok(zeros), |s| parse_list("--qdd", s))?;
-    let report =
-        DynamicsReport::compute(&model, &q, &qd, &qdd).map_err(|e| format!("--{e}"))?;
+    let report = DynamicsReport::compute(&model, &q, &qd, &qdd).map_err(|e| format!("--{e}"))?;
     serde_json::to_string(&report).map_err(|e| e.to_string())
+}
+
+/// `reachguard precompute`: build the cell table for a robot and save it.
+fn precompute(robot: Option<&PathBuf>, grid: &str, out: &PathBuf) -> Result<String, String> {
+    use reachguard::cells::{CellTable, GridSpec};
+    let model = load_robot(robot)?;
+    let spec = GridSpec::parse(grid, &model).map_err(|e| format!("--grid: {e}"))?;
+    eprintln!("precompute: {} cells over {spec}", spec.total_cells());
+    let start = std::time::Instant::now();
+    let reported = std::sync::atomic::AtomicUsize::new(0);
+    let table = CellTable::build(&model, &spec, |done, total| {
+        // one line per tenth of the cells
+        let tenth = done * 10 / total.max(1);
+        if reported.fetch_max(tenth, std::sync::atomic::Ordering::Relaxed) < tenth {
+            eprintln!(
+                "precompute: {done}/{total} cells ({:.1} s)",
+                start.elapsed().as_secs_f64()
+            );
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    let seconds = start.elapsed().as_secs_f64();
+    let bytes = table.save(out).map_err(|e| e.to_string())?;
+    Ok(format!(
+        "precompute: cells={} grid={spec} seconds={seconds:.3} bytes={bytes} memory={} robot_hash={:#018x} out={}",
+        table.cell_count(),
+        table.memory_bytes(),
+        table.robot_hash(),
+        out.display()
+    ))
 }
 
 fn main() -> ExitCode {
@@ -80,6 +123,7 @@ fn main() -> ExitCode {
         Command::Dynamics { q, qd, qdd, robot } => {
             dynamics(q, qd.as_deref(), qdd.as_deref(), robot.as_ref())
         }
+        Command::Precompute { robot, grid, out } => precompute(robot.as_ref(), grid, out),
     };
     match result {
         Ok(out) => {

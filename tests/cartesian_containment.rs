@@ -25,7 +25,11 @@ fn random_box(model: &RobotModel, rng: &mut Rng, w: f64) -> Vec<Interval> {
 
 fn unit_dir(rng: &mut Rng) -> [f64; 3] {
     loop {
-        let v = [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)];
+        let v = [
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+            rng.uniform(-1.0, 1.0),
+        ];
         let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         if n > 0.1 {
             return [v[0] / n, v[1] / n, v[2] / n];
@@ -59,17 +63,28 @@ fn link_bodies_stay_inside_their_enclosures() {
             for (k, link) in model.links.iter().enumerate() {
                 let (a, b, rad) = (link.collision.a, link.collision.b, link.collision.radius);
                 let s = rng.unit();
-                let x = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), a[2] + s * (b[2] - a[2])];
+                let x = [
+                    a[0] + s * (b[0] - a[0]),
+                    a[1] + s * (b[1] - a[1]),
+                    a[2] + s * (b[2] - a[2]),
+                ];
                 let p = frames[k].apply(x);
                 // a point of the capsule surface: segment point + radius·u
                 let u = unit_dir(&mut rng);
                 let ps = [p[0] + rad * u[0], p[1] + rad * u[1], p[2] + rad * u[2]];
                 for (d, n) in dirs.iter().enumerate() {
                     let v = n[0] * ps[0] + n[1] * ps[1] + n[2] * ps[2];
-                    assert!(v <= sup[k][d] + 1e-12, "link {k} box {qb:?}: {v} > {}", sup[k][d]);
+                    assert!(
+                        v <= sup[k][d] + 1e-12,
+                        "link {k} box {qb:?}: {v} > {}",
+                        sup[k][d]
+                    );
                 }
                 let c = zonos[k].contains_point(&Vector3::new(ps[0], ps[1], ps[2]));
-                assert!(c.may_contain(), "link {k}: point {ps:?} outside its zonotope ({c:?})");
+                assert!(
+                    c.may_contain(),
+                    "link {k}: point {ps:?} outside its zonotope ({c:?})"
+                );
             }
         }
     }
@@ -95,13 +110,23 @@ fn enclosures_are_tight_for_small_boxes() {
             let q: Vec<f64> = qb
                 .iter()
                 .enumerate()
-                .map(|(j, i)| if corner & (1 << j) != 0 { i.hi() } else { i.lo() })
+                .map(|(j, i)| {
+                    if corner & (1 << j) != 0 {
+                        i.hi()
+                    } else {
+                        i.lo()
+                    }
+                })
                 .collect();
             let p = forward_kinematics(&model, &mut pdata, &q)[k].apply(x);
             best = best.max(n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
         }
         let h = enc[k].ends[1].support(n, 1.0);
         assert!(h >= best - 1e-12);
-        assert!(h - best < 2e-4, "support {h} vs sampled {best}: slack {}", h - best);
+        assert!(
+            h - best < 2e-4,
+            "support {h} vs sampled {best}: slack {}",
+            h - best
+        );
     }
 }

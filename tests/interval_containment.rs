@@ -57,7 +57,11 @@ fn member() -> impl Strategy<Value = (Interval, f64)> {
             1 => i.hi(),
             _ => {
                 let x = i.lo() + t * (i.hi() - i.lo());
-                if x.is_finite() { x.clamp(i.lo(), i.hi()) } else { i.mid() }
+                if x.is_finite() {
+                    x.clamp(i.lo(), i.hi())
+                } else {
+                    i.mid()
+                }
             }
         };
         (i, x)
@@ -82,7 +86,11 @@ fn nonzero_member() -> impl Strategy<Value = (Interval, f64)> {
 /// Members whose products and sums neither overflow nor underflow (so the
 /// compensated reference is exact enough).
 fn moderate_member() -> impl Strategy<Value = (Interval, f64)> {
-    (prop_oneof![-1.0e3..1.0e3f64, -1.0..1.0f64], 0.0..1.0e2f64, 0.0..=1.0f64)
+    (
+        prop_oneof![-1.0e3..1.0e3f64, -1.0..1.0f64],
+        0.0..1.0e2f64,
+        0.0..=1.0f64,
+    )
         .prop_map(|(c, w, t)| {
             let i = Interval::hull_of(c, c + w);
             (i, (i.lo() + t * (i.hi() - i.lo())).clamp(i.lo(), i.hi()))
@@ -272,7 +280,13 @@ fn special_values() {
     let half = Interval::new(0.0, f64::INFINITY).unwrap();
     let p = Interval::new(0.0, 1.0).unwrap() * half;
     assert!(p.contains(0.0) && p.hi() == f64::INFINITY);
-    assert!(Interval::new(-1.0, 2.0).unwrap().checked_sqrt().unwrap().contains(0.0));
+    assert!(
+        Interval::new(-1.0, 2.0)
+            .unwrap()
+            .checked_sqrt()
+            .unwrap()
+            .contains(0.0)
+    );
     assert!(Interval::new(-2.0, -1.0).unwrap().checked_sqrt().is_err());
     let pi = Interval::new(3.0, 3.2).unwrap();
     assert_eq!(pi.cos().lo(), -1.0);
@@ -289,6 +303,8 @@ fn serde_round_trip_and_validation() {
     assert_eq!(s, "[-1.5,2.25]");
     let back: Interval = serde_json::from_str(&s).unwrap();
     assert_eq!(back, i);
-    let err = serde_json::from_str::<Interval>("[3.0, 1.0]").unwrap_err().to_string();
+    let err = serde_json::from_str::<Interval>("[3.0, 1.0]")
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("exceeds"), "{err}");
 }

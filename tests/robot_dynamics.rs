@@ -133,7 +133,12 @@ fn christoffel_symbols_match_finite_differences_and_rnea() {
         let mut c2 = vec![0.0; n];
         coriolis_torque(&model, &mut data, &q, &qd, &mut c2);
         for i in 0..n {
-            assert!((c1[i] - c2[i]).abs() < 1e-12, "C q̇[{i}]: {} vs {}", c1[i], c2[i]);
+            assert!(
+                (c1[i] - c2[i]).abs() < 1e-12,
+                "C q̇[{i}]: {} vs {}",
+                c1[i],
+                c2[i]
+            );
         }
     }
 }
@@ -149,7 +154,16 @@ fn energy_drift(model: &RobotModel, h: f64, t_end: f64) -> f64 {
     let steps = (t_end / h).round() as usize;
     let mut worst: f64 = 0.0;
     for s in 0..steps {
-        rk4_step(model, &mut data, &mut zero, s as f64 * h, h, &mut q, &mut qd).unwrap();
+        rk4_step(
+            model,
+            &mut data,
+            &mut zero,
+            s as f64 * h,
+            h,
+            &mut q,
+            &mut qd,
+        )
+        .unwrap();
         let e = mechanical_energy(model, &mut data, &q, &qd);
         worst = worst.max((e - e0).abs());
     }
@@ -191,7 +205,11 @@ fn friction_dissipates_energy() {
         for i in 0..n {
             let f = with[i] - without[i];
             // the motors must push against friction: f·q̇ ≥ 0
-            assert!(f * qd[i] >= 0.0, "joint {i}: friction {f} at speed {}", qd[i]);
+            assert!(
+                f * qd[i] >= 0.0,
+                "joint {i}: friction {f} at speed {}",
+                qd[i]
+            );
             // viscous part B·G²·q̇ plus Coulomb |G|·|Tc| at most
             let m = &model.links[i].motor;
             let bound = m.viscous * m.gear_ratio.powi(2) * qd[i].abs()
@@ -205,7 +223,16 @@ fn friction_dissipates_energy() {
     let e0 = mechanical_energy(&model, &mut data, &q, &qd);
     let mut zero = |_: f64, _: &[f64], _: &[f64], tau: &mut [f64]| tau.fill(0.0);
     for s in 0..200 {
-        rk4_step(&model, &mut data, &mut zero, s as f64 * 1e-3, 1e-3, &mut q, &mut qd).unwrap();
+        rk4_step(
+            &model,
+            &mut data,
+            &mut zero,
+            s as f64 * 1e-3,
+            1e-3,
+            &mut q,
+            &mut qd,
+        )
+        .unwrap();
     }
     assert!(mechanical_energy(&model, &mut data, &q, &qd) < e0 - 0.1);
 }
@@ -272,11 +299,20 @@ fn interval_dynamics_enclose_point_dynamics() {
                         .map(|i| (i.lo() + rng.unit() * (i.hi() - i.lo())).clamp(i.lo(), i.hi()))
                         .collect()
                 };
-                let (q, qd, qdd) = (pick(&qb, &mut rng), pick(&qdb, &mut rng), pick(&qddb, &mut rng));
+                let (q, qd, qdd) = (
+                    pick(&qb, &mut rng),
+                    pick(&qdb, &mut rng),
+                    pick(&qddb, &mut rng),
+                );
                 let mut tau = vec![0.0; n];
                 rnea(&model, &mut pdata, &q, &qd, &qdd, &mut tau);
                 for i in 0..n {
-                    assert!(tau_i[i].contains(tau[i]), "τ[{i}] {:?} ∌ {}", tau_i[i], tau[i]);
+                    assert!(
+                        tau_i[i].contains(tau[i]),
+                        "τ[{i}] {:?} ∌ {}",
+                        tau_i[i],
+                        tau[i]
+                    );
                 }
                 let h = inertia_matrix(&model, &mut pdata, &q);
                 for i in 0..n {
@@ -330,7 +366,11 @@ fn interval_evaluation_at_a_point_is_tight() {
         for i in 0..n {
             assert!(ti[i].contains(tp[i]));
             // interval and point evaluation agree at 1e-12
-            assert!(ti[i].width() < 1e-12 * (1.0 + tp[i].abs()), "width {}", ti[i].width());
+            assert!(
+                ti[i].width() < 1e-12 * (1.0 + tp[i].abs()),
+                "width {}",
+                ti[i].width()
+            );
         }
     }
 }

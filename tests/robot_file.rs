@@ -12,7 +12,10 @@ fn builtin_puma560_has_the_published_parameters() {
     assert_eq!(m.controller.law, ControlLaw::Pd);
     assert_eq!(m.controller.kp, vec![5.0; 6]);
     assert_eq!(m.controller.kv, vec![60.0; 6]);
-    assert_eq!(m.controller.model_error, vec![0.09, 0.1, 0.08, 0.02, 0.02, 0.02]);
+    assert_eq!(
+        m.controller.model_error,
+        vec![0.09, 0.1, 0.08, 0.02, 0.02, 0.02]
+    );
     let l2 = &m.links[1];
     assert_eq!((l2.dh.a, l2.dh.d, l2.mass), (0.4318, 0.0, 17.4));
     assert_eq!(l2.com, [-0.3638, 0.006, 0.2275]);
@@ -74,21 +77,53 @@ fn bad_files_are_refused_with_the_field_named() {
     refused(|t| t.replace("mass = 17.4", "mass = -17.4"), "link[1].mass");
     refused(|t| t.replace("mass = 4.8", "mass = nan"), "link[2].mass");
     refused(|t| t.replace("d = 0.4318", "d = inf"), "link[3].d");
-    refused(|t| t.replace("gear_ratio = 107.815", "gear_ratio = 0.0"), "link[1].gear_ratio");
     refused(
-        |t| t.replace("q_limits_deg = [-45.0, 225.0]", "q_limits_deg = [225.0, -45.0]"),
+        |t| t.replace("gear_ratio = 107.815", "gear_ratio = 0.0"),
+        "link[1].gear_ratio",
+    );
+    refused(
+        |t| {
+            t.replace(
+                "q_limits_deg = [-45.0, 225.0]",
+                "q_limits_deg = [225.0, -45.0]",
+            )
+        },
         "link[1].q_limits_deg",
     );
-    refused(|t| nth(t, "qd_limit_deg = 90.0", "qd_limit_deg = -1.0", 2), "link[2].qd_limit_deg");
-    refused(|t| nth(t, "qd_limit_deg = 90.0\n", "", 3), "link[4].qd_limit");
     refused(
-        |t| nth(t, "qd_limit_deg = 90.0", "qd_limit_deg = 90.0\nqd_limit = 1.0", 0),
+        |t| nth(t, "qd_limit_deg = 90.0", "qd_limit_deg = -1.0", 2),
+        "link[2].qd_limit_deg",
+    );
+    refused(
+        |t| nth(t, "qd_limit_deg = 90.0\n", "", 3),
+        "link[4].qd_limit",
+    );
+    refused(
+        |t| {
+            nth(
+                t,
+                "qd_limit_deg = 90.0",
+                "qd_limit_deg = 90.0\nqd_limit = 1.0",
+                0,
+            )
+        },
         "link[0].qd_limit",
     );
-    refused(|t| t.replace("tau_limit = 80.0", "tau_limit = 0.0"), "link[2].tau_limit");
-    refused(|t| t.replace("radius = 0.08", "radius = -0.08"), "link[3].collision.radius");
     refused(
-        |t| t.replace("inertia = [0.13, 0.524, 0.539]", "inertia = [0.13, -0.524, 0.539]"),
+        |t| t.replace("tau_limit = 80.0", "tau_limit = 0.0"),
+        "link[2].tau_limit",
+    );
+    refused(
+        |t| t.replace("radius = 0.08", "radius = -0.08"),
+        "link[3].collision.radius",
+    );
+    refused(
+        |t| {
+            t.replace(
+                "inertia = [0.13, 0.524, 0.539]",
+                "inertia = [0.13, -0.524, 0.539]",
+            )
+        },
         "link[1].inertia[1]",
     );
     refused(
@@ -100,26 +135,60 @@ fn bad_files_are_refused_with_the_field_named() {
         },
         "link[1].inertia_products",
     );
-    refused(|t| t.replace("coulomb = [0.126, -0.071]", "coulomb = [0.126, 0.071]"), "link[1].coulomb[1]");
-    refused(|t| t.replace("kp = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]", "kp = [5.0, 5.0]"), "controller.kp");
-    refused(|t| t.replace("kv = [60.0, 60.0,", "kv = [60.0, -60.0,"), "controller.kv[1]");
-    refused(|t| t.replace("model_error = [0.09,", "model_error = [-0.09,"), "controller.model_error[0]");
-    refused(|t| t.replace("law = \"pd\"", "law = \"pid\""), "controller.ki");
     refused(
-        |t| t.replace("law = \"pd\"", "law = \"pid\"\nki = [1.0, 1.0, 1.0, 1.0, 1.0, 400.0]"),
+        |t| t.replace("coulomb = [0.126, -0.071]", "coulomb = [0.126, 0.071]"),
+        "link[1].coulomb[1]",
+    );
+    refused(
+        |t| t.replace("kp = [5.0, 5.0, 5.0, 5.0, 5.0, 5.0]", "kp = [5.0, 5.0]"),
+        "controller.kp",
+    );
+    refused(
+        |t| t.replace("kv = [60.0, 60.0,", "kv = [60.0, -60.0,"),
+        "controller.kv[1]",
+    );
+    refused(
+        |t| t.replace("model_error = [0.09,", "model_error = [-0.09,"),
+        "controller.model_error[0]",
+    );
+    refused(
+        |t| t.replace("law = \"pd\"", "law = \"pid\""),
+        "controller.ki",
+    );
+    refused(
+        |t| {
+            t.replace(
+                "law = \"pd\"",
+                "law = \"pid\"\nki = [1.0, 1.0, 1.0, 1.0, 1.0, 400.0]",
+            )
+        },
         "controller.ki[5]",
     );
     refused(
-        |t| t.replace("kv = [60.0", "ki = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\nkv = [60.0"),
+        |t| {
+            t.replace(
+                "kv = [60.0",
+                "ki = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]\nkv = [60.0",
+            )
+        },
         "controller.ki",
     );
-    refused(|t| t.replace("q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,"), "state_uncertainty.q[1]");
-    refused(|t| t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]"), "gravity[1]");
+    refused(
+        |t| t.replace("q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,"),
+        "state_uncertainty.q[1]",
+    );
+    refused(
+        |t| t.replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, nan, -9.81]"),
+        "gravity[1]",
+    );
     refused(|t| t.replace("name = \"PUMA 560\"", "name = \" \""), "name");
     // schema errors: the parser names the key
     refused(|t| t.replace("mass = 17.4", "mas = 17.4"), "mas");
     refused(|t| t.replace("law = \"pd\"", "law = \"pdq\""), "pdq");
-    refused(|t| t.replace("tau_limit = 90.0", "tau_limit = \"ninety\""), "tau_limit");
+    refused(
+        |t| t.replace("tau_limit = 90.0", "tau_limit = \"ninety\""),
+        "tau_limit",
+    );
     refused(|t| t.replace("gravity = [0.0, 0.0, -9.81]", ""), "gravity");
 }
 

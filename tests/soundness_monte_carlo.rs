@@ -12,25 +12,22 @@
 
 mod common;
 
-use std::sync::Arc;
 use std::sync::Mutex;
 
+use common::Rng;
 use common::plant::{DISTURBANCES, Slabs, Tally, check_sample, simulate};
 use common::scenario::master;
-use common::Rng;
 use rayon::prelude::*;
 use reachguard::robot::{Data, RobotModel};
 use reachguard::trajectory::Trajectory;
 use reachguard::verify::{
-    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, TorqueEngine, UncertaintyIn,
-    Verifier, VerifierConfig, VerifyRequest, rotor_disturbance_bound,
+    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, UncertaintyIn, Verifier,
+    VerifierConfig, VerifyRequest,
 };
 use reachguard::zonotope::Zonotope;
 
 fn verifier() -> Verifier {
-    let model = Arc::new(RobotModel::puma560());
-    let w = rotor_disturbance_bound(&model).unwrap();
-    Verifier::new(model, &w, TorqueEngine::Direct, VerifierConfig::default()).unwrap()
+    common::puma_verifier(VerifierConfig::default())
 }
 
 /// A random request: a quintic master between random configurations inside
@@ -42,14 +39,22 @@ fn random_request(model: &RobotModel, rng: &mut Rng) -> VerifyRequest {
         let m = 0.1 * (l.limits.q_max - l.limits.q_min);
         x.clamp(l.limits.q_min + m, l.limits.q_max - m)
     };
-    let a: Vec<f64> = model.links.iter().map(|l| inside(l, rng.uniform(l.limits.q_min, l.limits.q_max))).collect();
+    let a: Vec<f64> = model
+        .links
+        .iter()
+        .map(|l| inside(l, rng.uniform(l.limits.q_min, l.limits.q_max)))
+        .collect();
     let b: Vec<f64> = model
         .links
         .iter()
         .zip(&a)
         .map(|(l, &x)| inside(l, x + rng.uniform(-0.8, 0.8)))
         .collect();
-    let dmax = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let dmax = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
     let t_m = (1.875 * dmax / (0.9 * std::f64::consts::FRAC_PI_2)).max(0.6) * rng.uniform(1.0, 1.6);
     let m = master(&a, &b, t_m);
     let cycle = [0.08, 0.1][(rng.next_u64() % 2) as usize];
@@ -62,11 +67,20 @@ fn random_request(model: &RobotModel, rng: &mut Rng) -> VerifyRequest {
     let curtains = match rng.next_u64() % 3 {
         0 => vec![],
         k => {
-            let dirs = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0]];
+            let dirs = [
+                [1.0, 0.0, 0.0],
+                [-1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, -1.0, 0.0],
+            ];
             vec![LightCurtainIn {
                 normal: dirs[(rng.next_u64() % 4) as usize],
                 offset: if k == 1 { 2.5 } else { rng.uniform(1.0, 1.8) },
-                since_clear: if rng.unit() < 0.3 { rng.uniform(0.0, 0.1) } else { 0.0 },
+                since_clear: if rng.unit() < 0.3 {
+                    rng.uniform(0.0, 0.1)
+                } else {
+                    0.0
+                },
             }]
         }
     };
@@ -83,10 +97,22 @@ fn random_request(model: &RobotModel, rng: &mut Rng) -> VerifyRequest {
         }),
         committed,
         candidates: vec![
-            CandidateIn { name: "follow".into(), trajectory: Some(follow), stop: false },
-            CandidateIn { name: "stop".into(), trajectory: None, stop: true },
+            CandidateIn {
+                name: "follow".into(),
+                trajectory: Some(follow),
+                stop: false,
+            },
+            CandidateIn {
+                name: "stop".into(),
+                trajectory: None,
+                stop: true,
+            },
         ],
-        human: HumanIn { light_curtains: curtains, v_max: None, response_time: None },
+        human: HumanIn {
+            light_curtains: curtains,
+            v_max: None,
+            response_time: None,
+        },
         options: OptionsIn { include_sets: true },
     }
 }
@@ -136,7 +162,10 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Tally {
             let uq = &req.state_uncertainty.as_ref().unwrap().q;
             let uqd = &req.state_uncertainty.as_ref().unwrap().qd;
             (0..runs).into_par_iter().for_each(|run| {
-                let mut rng = Rng::new(seed ^ ((sc * 1000 + ci * 100 + run) as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+                let mut rng = Rng::new(
+                    seed ^ ((sc * 1000 + ci * 100 + run) as u64)
+                        .wrapping_mul(0xD1B5_4A32_D192_ED03),
+                );
                 let corner = run % 4 == 0;
                 let pick = |rng: &mut Rng, c: f64, r: f64| {
                     if corner {
@@ -145,20 +174,34 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Tally {
                         rng.uniform(c - r, c + r)
                     }
                 };
-                let q0: Vec<f64> = (0..n).map(|j| pick(&mut rng, req.state.q[j], uq[j])).collect();
-                let qd0: Vec<f64> = (0..n).map(|j| pick(&mut rng, req.state.qd[j], uqd[j])).collect();
+                let q0: Vec<f64> = (0..n)
+                    .map(|j| pick(&mut rng, req.state.q[j], uq[j]))
+                    .collect();
+                let qd0: Vec<f64> = (0..n)
+                    .map(|j| pick(&mut rng, req.state.qd[j], uqd[j]))
+                    .collect();
                 let kind = DISTURBANCES[run % DISTURBANCES.len()];
                 let mut tally = Tally::default();
                 let mut data = Data::<f64>::new(&model);
-                simulate(&model, &desired, &q0, &qd0, kind, 1e-3, t_end, &mut rng, |s| {
-                    check_sample(&model, &mut data, sets, &links, s, &mut tally)
-                });
+                simulate(
+                    &model,
+                    &desired,
+                    &q0,
+                    &qd0,
+                    kind,
+                    1e-3,
+                    t_end,
+                    &mut rng,
+                    |s| check_sample(&model, &mut data, sets, &links, s, &mut tally),
+                );
                 let mut t = total.lock().unwrap();
                 t.runs += 1;
                 t.points += tally.points;
                 for e in tally.first {
                     if t.first.len() < 10 {
-                        t.first.push(format!("scenario {sc} candidate {ci} run {run} ({kind:?}): {e}"));
+                        t.first.push(format!(
+                            "scenario {sc} candidate {ci} run {run} ({kind:?}): {e}"
+                        ));
                     }
                 }
                 t.escapes += tally.escapes;
@@ -175,9 +218,18 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Tally {
 
 #[test]
 fn sampled_plant_stays_inside_the_verified_sets() {
-    let env = |k: &str, d: usize| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+    let env = |k: &str, d: usize| {
+        std::env::var(k)
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(d)
+    };
     let t = monte_carlo(0x5EED, env("MC_SCENARIOS", 16), env("MC_RUNS", 64));
-    assert!(t.runs >= 2000 || std::env::var("MC_SCENARIOS").is_ok(), "only {} runs", t.runs);
+    assert!(
+        t.runs >= 2000 || std::env::var("MC_SCENARIOS").is_ok(),
+        "only {} runs",
+        t.runs
+    );
     assert_eq!(t.escapes, 0, "escapes: {:#?}", t.first);
 }
 

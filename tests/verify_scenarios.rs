@@ -6,18 +6,11 @@
 
 mod common;
 
-use std::sync::Arc;
-
 use common::scenario::{curtain_x, master, request_along};
-use reachguard::robot::RobotModel;
-use reachguard::verify::{
-    BrakingConfig, Reason, TorqueEngine, Verifier, VerifierConfig, VerifyError, rotor_disturbance_bound,
-};
+use reachguard::verify::{BrakingConfig, Reason, Verifier, VerifierConfig, VerifyError};
 
 fn verifier(config: VerifierConfig) -> Verifier {
-    let model = Arc::new(RobotModel::puma560());
-    let w = rotor_disturbance_bound(&model).unwrap();
-    Verifier::new(model, &w, TorqueEngine::Direct, config).unwrap()
+    common::puma_verifier(config)
 }
 
 #[test]
@@ -84,7 +77,10 @@ fn a_stop_beyond_the_motor_torques_is_torque_limit() {
         assert_eq!(verdict.reason, Reason::TorqueLimit, "{verdict:?}");
         let hi = &verdict.torque_bounds.as_ref().unwrap().hi;
         let lo = &verdict.torque_bounds.as_ref().unwrap().lo;
-        assert!(hi[1] > 100.0 || lo[1] < -100.0, "shoulder torque {lo:?} {hi:?}");
+        assert!(
+            hi[1] > 100.0 || lo[1] < -100.0,
+            "shoulder torque {lo:?} {hi:?}"
+        );
     }
     assert_eq!(resp.selected, None);
 }
@@ -113,7 +109,10 @@ fn results_do_not_depend_on_the_thread_count() {
     let m = master(&a, &b, 1.6);
     let req = request_along(&m, 0.55, 0.1, vec![curtain_x(1.6)], true);
     let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let mut r = pool.install(|| v.verify(&req).unwrap());
         r.compute_us = 0;
         serde_json::to_string(&r).unwrap()
@@ -134,7 +133,12 @@ fn sets_cover_the_checked_horizon() {
     assert!(!sets.is_empty());
     assert!(sets[0].t0 == 0.0);
     for w in sets.windows(2) {
-        assert!(w[1].t0 <= w[0].t1, "gap between {} and {}", w[0].t1, w[1].t0);
+        assert!(
+            w[1].t0 <= w[0].t1,
+            "gap between {} and {}",
+            w[0].t1,
+            w[1].t0
+        );
     }
     let last = sets.last().unwrap();
     assert!(last.t1 >= f.stationary_time.unwrap() - 1e-9);
@@ -169,7 +173,11 @@ fn bad_requests_name_the_field() {
     assert_eq!(field_of(&r), "committed.pieces[0].duration");
     let mut r = base.clone();
     r.candidates[0].trajectory.as_mut().unwrap().pieces[0].coeffs[3][0] += 0.01;
-    assert!(field_of(&r).starts_with("candidates[0].trajectory"), "{}", field_of(&r));
+    assert!(
+        field_of(&r).starts_with("candidates[0].trajectory"),
+        "{}",
+        field_of(&r)
+    );
     let mut r = base.clone();
     r.human.light_curtains[0].normal = [0.0, 0.0, 2.0];
     assert_eq!(field_of(&r), "human.light_curtains[0].normal");

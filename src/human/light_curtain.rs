@@ -54,7 +54,10 @@ impl LightCurtains {
     pub fn validate(&self) -> Result<(), HumanError> {
         let err = |field: String, message: String| Err(HumanError { field, message });
         if !(self.v_max.is_finite() && self.v_max >= 0.0) {
-            return err("v_max".into(), format!("must be finite and >= 0 m/s, got {}", self.v_max));
+            return err(
+                "v_max".into(),
+                format!("must be finite and >= 0 m/s, got {}", self.v_max),
+            );
         }
         if !(self.response_time.is_finite() && self.response_time >= 0.0) {
             return err(
@@ -64,7 +67,10 @@ impl LightCurtains {
         }
         for (i, c) in self.curtains.iter().enumerate() {
             if c.normal.iter().any(|x| !x.is_finite()) {
-                return err(format!("light_curtains[{i}].normal"), "must be finite".into());
+                return err(
+                    format!("light_curtains[{i}].normal"),
+                    "must be finite".into(),
+                );
             }
             let norm = c.normal.iter().map(|x| x * x).sum::<f64>().sqrt();
             if (norm - 1.0).abs() > NORMAL_TOLERANCE {
@@ -74,7 +80,10 @@ impl LightCurtains {
                 );
             }
             if !c.offset.is_finite() {
-                return err(format!("light_curtains[{i}].offset"), format!("must be finite, got {}", c.offset));
+                return err(
+                    format!("light_curtains[{i}].offset"),
+                    format!("must be finite, got {}", c.offset),
+                );
             }
             if !(c.since_clear.is_finite() && c.since_clear >= 0.0) {
                 return err(
@@ -90,13 +99,20 @@ impl LightCurtains {
     /// time `t` (s after the measurement): `d − v_max (t_r + s + t)`.
     pub fn boundary(&self, c: &LightCurtain, t: f64) -> f64 {
         let reach = Interval::point(self.v_max)
-            * (Interval::point(self.response_time) + Interval::point(c.since_clear) + Interval::point(t));
+            * (Interval::point(self.response_time)
+                + Interval::point(c.since_clear)
+                + Interval::point(t));
         (Interval::point(c.offset) - reach).lo()
     }
 
     /// An upper bound of `|n|`, for support functions of non-exactly-unit normals.
     pub fn normal_norm(c: &LightCurtain) -> f64 {
-        c.normal.iter().map(|&x| Interval::point(x).sqr()).sum::<Interval>().sqrt().hi()
+        c.normal
+            .iter()
+            .map(|&x| Interval::point(x).sqr())
+            .sum::<Interval>()
+            .sqrt()
+            .hi()
     }
 
     /// The clearance over a time interval ending at `t_end` (s): the least
@@ -120,7 +136,11 @@ mod tests {
 
     fn curtains() -> LightCurtains {
         LightCurtains {
-            curtains: vec![LightCurtain { normal: [1.0, 0.0, 0.0], offset: 0.95, since_clear: 0.0 }],
+            curtains: vec![LightCurtain {
+                normal: [1.0, 0.0, 0.0],
+                offset: 0.95,
+                since_clear: 0.0,
+            }],
             v_max: 2.0,
             response_time: 0.05,
         }
@@ -141,12 +161,23 @@ mod tests {
     #[test]
     fn clearance_is_the_least_margin() {
         let mut h = curtains();
-        h.curtains.push(LightCurtain { normal: [0.0, -1.0, 0.0], offset: 0.5, since_clear: 0.0 });
+        h.curtains.push(LightCurtain {
+            normal: [0.0, -1.0, 0.0],
+            offset: 0.5,
+            since_clear: 0.0,
+        });
         // a robot point at (0.3, -0.2, 0): margins 0.85 − 0.3 = 0.55 and 0.4 − 0.2 = 0.2
         let p = [0.3, -0.2, 0.0];
         let c = h.clearance(0.0, |n, _| n[0] * p[0] + n[1] * p[1] + n[2] * p[2]);
         assert!((c - 0.2).abs() < 1e-12 && c <= 0.2);
-        assert_eq!(LightCurtains { curtains: vec![], ..h.clone() }.clearance(0.0, |_, _| 0.0), f64::INFINITY);
+        assert_eq!(
+            LightCurtains {
+                curtains: vec![],
+                ..h.clone()
+            }
+            .clearance(0.0, |_, _| 0.0),
+            f64::INFINITY
+        );
     }
 
     #[test]
@@ -156,7 +187,10 @@ mod tests {
         assert_eq!(h.validate().unwrap_err().field, "light_curtains[0].normal");
         let mut h = curtains();
         h.curtains[0].since_clear = -1.0;
-        assert_eq!(h.validate().unwrap_err().field, "light_curtains[0].since_clear");
+        assert_eq!(
+            h.validate().unwrap_err().field,
+            "light_curtains[0].since_clear"
+        );
         let mut h = curtains();
         h.v_max = f64::NAN;
         assert_eq!(h.validate().unwrap_err().field, "v_max");

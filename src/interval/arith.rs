@@ -337,9 +337,15 @@ impl Interval {
     #[inline]
     pub fn sqr(self) -> Interval {
         if self.lo >= 0.0 {
-            Interval::raw((self.lo * self.lo).down().max(0.0), (self.hi * self.hi).up())
+            Interval::raw(
+                (self.lo * self.lo).down().max(0.0),
+                (self.hi * self.hi).up(),
+            )
         } else if self.hi <= 0.0 {
-            Interval::raw((self.hi * self.hi).down().max(0.0), (self.lo * self.lo).up())
+            Interval::raw(
+                (self.hi * self.hi).down().max(0.0),
+                (self.lo * self.lo).up(),
+            )
         } else {
             let m = self.mag();
             Interval::raw(0.0, (m * m).up())
@@ -349,7 +355,10 @@ impl Interval {
     /// Division that refuses a divisor containing zero.
     pub fn checked_div(self, rhs: Interval) -> Result<Interval, IntervalError> {
         if rhs.contains_zero() {
-            return Err(IntervalError::DivisionByZero { lo: rhs.lo, hi: rhs.hi });
+            return Err(IntervalError::DivisionByZero {
+                lo: rhs.lo,
+                hi: rhs.hi,
+            });
         }
         Ok(self.div_nonzero(rhs))
     }

@@ -68,7 +68,10 @@ fn sin_cos_range(x: Interval) -> (Interval, Interval) {
     let hits = quarter_hits(a, b);
     let (sa, ca) = a.sin_cos();
     let (sb, cb) = if a == b { (sa, ca) } else { b.sin_cos() };
-    (range_from(sa, sb, hits, 1, 3), range_from(ca, cb, hits, 0, 2))
+    (
+        range_from(sa, sb, hits, 1, 3),
+        range_from(ca, cb, hits, 0, 2),
+    )
 }
 
 impl Interval {

@@ -26,22 +26,38 @@ use crate::robot::{Data, RobotModel, forward_kinematics};
 use crate::zonotope::{Zonotope, ZonotopeError};
 use nalgebra::Vector3;
 
-/// Per-link geometry precomputed from the model: endpoints and the
-/// configuration-independent distance bounds `L_{j,k}`.
+/// A point fixed in a link's frame (or the base origin) whose enclosure the
+/// linearisation computes once and every link containing it shares.
 #[derive(Clone, Debug)]
-pub struct LinkGeometry {
-    /// Segment ends in the link frame, m (one entry when they coincide).
-    pub ends: Vec<[f64; 3]>,
-    /// Capsule radius, m.
-    pub radius: f64,
-    /// `dist[e][j]`: upper bound of `|p_e − o_{j-1}|` over all configurations,
-    /// for joints `j ≤ k`, m.
-    dist: Vec<Vec<f64>>,
+struct PointSpec {
+    /// The link (frame index); `None` for the base origin.
+    link: Option<usize>,
+    /// Coordinates in the link frame, m (zero for a frame origin).
+    x: [f64; 3],
+    /// `dist[j]`: upper bound of `|p − o_{j-1}|` over all configurations for
+    /// the joints `j ≤ link` that move the point, m.
+    dist: Vec<f64>,
 }
 
-/// The geometry of every link.
+/// One link's collision body: the segment between two points (indices into
+/// the model's points; one index when they coincide) inflated by a radius.
+#[derive(Clone, Debug)]
+pub struct LinkGeometry {
+    /// Indices of the segment ends.
+    pub ends: Vec<usize>,
+    /// Capsule radius, m.
+    pub radius: f64,
+}
+
+/// The geometry of every link: the points to enclose and the capsules.
+///
+/// The default segment of link `k` runs from frame `k-1`'s origin to frame
+/// `k`'s, so every frame origin is one point shared by two links, attached to
+/// the *first* link that carries it (`O_k` moves with joints `1..=k` only —
+/// fewer generators and a smaller remainder than seen from link `k+1`).
 #[derive(Clone, Debug)]
 pub struct CartesianModel {
+    points: Vec<PointSpec>,
     /// Per link, base to tip.
     pub links: Vec<LinkGeometry>,
 }
@@ -57,6 +73,7 @@ fn norm_up(v: [f64; 3]) -> f64 {
 impl CartesianModel {
     /// Precomputes the link geometry of `model`.
     pub fn new(model: &RobotModel) -> Self {
+        let n = model.dof();
         let plen: Vec<f64> = model
             .links
             .iter()
@@ -65,38 +82,61 @@ impl CartesianModel {
                 p.iter().map(|x| x.sqr()).sum::<Interval>().sqrt().hi()
             })
             .collect();
-        let links = model
-            .links
-            .iter()
-            .enumerate()
-            .map(|(k, l)| {
-                let (a, b) = (l.collision.a, l.collision.b);
-                let ends = if a == b { vec![a] } else { vec![a, b] };
-                let dist = ends
-                    .iter()
-                    .map(|&x| {
-                        let xn = norm_up(x);
-                        (0..=k)
-                            .map(|j| {
-                                plen[j..=k]
-                                    .iter()
-                                    .map(|&v| Interval::point(v))
-                                    .sum::<Interval>()
-                                    .hi()
-                                    + xn
-                            })
-                            .map(|v| v.next_up())
-                            .collect()
-                    })
-                    .collect();
-                LinkGeometry {
-                    ends,
-                    radius: l.collision.radius,
-                    dist,
+        let dist = |k: usize, x: [f64; 3]| -> Vec<f64> {
+            let xn = norm_up(x);
+            (0..=k)
+                .map(|j| {
+                    let chain: Interval = plen[j..=k].iter().map(|&v| Interval::point(v)).sum();
+                    (chain + Interval::point(xn)).hi()
+                })
+                .collect()
+        };
+        // point 0: the base origin; point k+1: the origin of frame k+1 (link k)
+        let mut points = vec![PointSpec {
+            link: None,
+            x: [0.0; 3],
+            dist: Vec::new(),
+        }];
+        for k in 0..n {
+            points.push(PointSpec {
+                link: Some(k),
+                x: [0.0; 3],
+                dist: dist(k, [0.0; 3]),
+            });
+        }
+        let mut links = Vec::with_capacity(n);
+        for (k, l) in model.links.iter().enumerate() {
+            let back = [
+                -l.dh.pstar[0].mid(),
+                -l.dh.pstar[1].mid(),
+                -l.dh.pstar[2].mid(),
+            ];
+            let exact_back = l.dh.pstar_point.map(|p| [-p[0], -p[1], -p[2]]);
+            let mut index = |x: [f64; 3]| -> usize {
+                if x == [0.0; 3] {
+                    k + 1
+                } else if Some(x) == exact_back || (exact_back.is_none() && x == back) {
+                    // frame k's origin seen from frame k+1: exact only when p* is
+                    k
+                } else {
+                    points.push(PointSpec {
+                        link: Some(k),
+                        x,
+                        dist: dist(k, x),
+                    });
+                    points.len() - 1
                 }
-            })
-            .collect();
-        CartesianModel { links }
+            };
+            let (a, b) = (l.collision.a, l.collision.b);
+            let ia = index(a);
+            let ib = if b == a { ia } else { index(b) };
+            let ends = if ia == ib { vec![ia] } else { vec![ia, ib] };
+            links.push(LinkGeometry {
+                ends,
+                radius: l.collision.radius,
+            });
+        }
+        CartesianModel { points, links }
     }
 }
 
@@ -192,6 +232,190 @@ fn icross(a: V3<Interval>, b: V3<Interval>) -> V3<Interval> {
     crate::robot::spatial::cross(a, b)
 }
 
+fn idot(a: &V3<Interval>, b: &V3<Interval>) -> Interval {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The robot linearised at the centre of a joint box: frame origins and other
+/// link points at `c` (interval arithmetic at a point), the joint axes there,
+/// the box radii `r`, and every point's Lagrange-remainder radius. Answers
+/// support queries for all links at once (the light-curtain test) and builds
+/// the per-link enclosures (the `sets` of a response).
+#[derive(Clone, Debug)]
+pub struct Linearization {
+    /// `p(c)` of every point.
+    centers: Vec<V3<Interval>>,
+    /// The link moving each point (`None`: fixed).
+    owners: Vec<Option<usize>>,
+    /// Remainder-ball radius of every point, m.
+    remainders: Vec<f64>,
+    /// Joint axes `z_{i-1}` and points `o_{i-1}` on them.
+    axes: Vec<(V3<Interval>, V3<Interval>)>,
+    /// Box radii, rad.
+    r: Vec<f64>,
+    /// Segment ends (point indices) and capsule radius per link.
+    links: Vec<(Vec<usize>, f64)>,
+}
+
+impl Linearization {
+    /// Linearises `model` over the joint box `q` (rad).
+    pub fn new(
+        model: &RobotModel,
+        geometry: &CartesianModel,
+        data: &mut Data<Interval>,
+        q: &[Interval],
+    ) -> Self {
+        let n = model.dof();
+        assert_eq!(q.len(), n, "Linearization: q has the wrong length");
+        let (c, r): (Vec<Interval>, Vec<f64>) = q
+            .iter()
+            .map(|x| {
+                let (m, rad) = x.mid_rad();
+                (Interval::point(m), rad)
+            })
+            .unzip();
+        let frames: &[Transform<Interval>] = forward_kinematics(model, data, &c);
+        let axes: Vec<_> = (0..n)
+            .map(|i| {
+                if i == 0 {
+                    (
+                        [Interval::ZERO, Interval::ZERO, Interval::ONE],
+                        [Interval::ZERO; 3],
+                    )
+                } else {
+                    let t = &frames[i - 1];
+                    ([t.rot[0][2], t.rot[1][2], t.rot[2][2]], t.pos)
+                }
+            })
+            .collect();
+        // t_m = r_m (r_m + 2 S_m) with S_m = Σ_{i<m} r_i, so that
+        // Σ_{i,j≤k} r_i r_j L_{max(i,j)} = Σ_{m≤k} L_m t_m
+        let mut t = Vec::with_capacity(n);
+        let mut prefix = Interval::ZERO;
+        for &ri in &r {
+            let rm = Interval::point(ri);
+            t.push(rm * (rm + prefix * Interval::point(2.0)));
+            prefix += rm;
+        }
+        let mut centers = Vec::with_capacity(geometry.points.len());
+        let mut remainders = Vec::with_capacity(geometry.points.len());
+        let mut owners = Vec::with_capacity(geometry.points.len());
+        for p in &geometry.points {
+            owners.push(p.link);
+            let Some(k) = p.link else {
+                centers.push([Interval::ZERO; 3]);
+                remainders.push(0.0);
+                continue;
+            };
+            let f = &frames[k];
+            centers.push(if p.x == [0.0; 3] {
+                f.pos
+            } else {
+                f.apply(p.x.map(Interval::point))
+            });
+            let mut rho = Interval::ZERO;
+            for m in 0..=k {
+                if r[m] > 0.0 {
+                    rho += Interval::point(p.dist[m]) * t[m];
+                }
+            }
+            remainders.push((rho * Interval::point(0.5)).hi());
+        }
+        Linearization {
+            centers,
+            owners,
+            remainders,
+            axes,
+            r,
+            links: geometry
+                .links
+                .iter()
+                .map(|l| (l.ends.clone(), l.radius))
+                .collect(),
+        }
+    }
+
+    /// An upper bound of `max nᵀx` over every point of every link body, for a
+    /// direction `n` with `|n| ≤ n_norm`: per point
+    /// `nᵀp + Σ_i r_i |(n × z_i)·(p − o_i)| + ρ·|n|` (the support of its
+    /// enclosure, since `nᵀ(z × d) = (n × z)·d`), the larger end per link, plus
+    /// the capsule radius.
+    pub fn max_support(&self, n: [f64; 3], n_norm: f64) -> f64 {
+        let ni = n.map(Interval::point);
+        let nn = Interval::point(n_norm);
+        // u_i = n × z_i and u_i·o_i, once per direction
+        let u: Vec<(V3<Interval>, Interval)> = self
+            .axes
+            .iter()
+            .map(|(z, o)| {
+                let u = icross(ni, *z);
+                let uo = idot(&u, o);
+                (u, uo)
+            })
+            .collect();
+        let point_support: Vec<f64> = self
+            .centers
+            .iter()
+            .zip(&self.owners)
+            .zip(&self.remainders)
+            .map(|((p, owner), &rho)| {
+                let mut h = idot(&ni, p);
+                if let Some(k) = *owner {
+                    for i in 0..=k {
+                        if self.r[i] > 0.0 {
+                            let (ui, uo) = &u[i];
+                            let lever = idot(ui, p) - *uo;
+                            h += Interval::point(lever.mag()).mul_point(self.r[i]);
+                        }
+                    }
+                }
+                (h + Interval::point(rho) * nn).hi()
+            })
+            .collect();
+        self.links
+            .iter()
+            .map(|(ends, radius)| {
+                let seg = ends
+                    .iter()
+                    .map(|&e| point_support[e])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                (Interval::point(seg) + Interval::point(*radius) * nn).hi()
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    fn point_enclosure(&self, e: usize) -> PointEnclosure {
+        let p = self.centers[e];
+        let gens = match self.owners[e] {
+            None => Vec::new(),
+            Some(k) => (0..=k)
+                .filter(|&i| self.r[i] > 0.0)
+                .map(|i| {
+                    let (z, o) = self.axes[i];
+                    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                    icross(z, d).map(|v| v * self.r[i])
+                })
+                .collect(),
+        };
+        PointEnclosure {
+            center: p,
+            gens,
+            remainder: self.remainders[e],
+        }
+    }
+
+    /// The per-link enclosures (for output and zonotope tests).
+    pub fn enclosures(&self) -> Vec<LinkEnclosure> {
+        self.links
+            .iter()
+            .map(|(ends, radius)| LinkEnclosure {
+                ends: ends.iter().map(|&e| self.point_enclosure(e)).collect(),
+                radius: *radius,
+            })
+            .collect()
+    }
+}
+
 /// Encloses every link of the robot over the joint box `q` (rad): one
 /// [`LinkEnclosure`] per link. `data` is interval scratch for the model.
 pub fn link_enclosures(
@@ -200,70 +424,5 @@ pub fn link_enclosures(
     data: &mut Data<Interval>,
     q: &[Interval],
 ) -> Vec<LinkEnclosure> {
-    let n = model.dof();
-    assert_eq!(q.len(), n, "link_enclosures: q has the wrong length");
-    let (c, r): (Vec<Interval>, Vec<f64>) = q
-        .iter()
-        .map(|x| {
-            let (m, rad) = x.mid_rad();
-            (Interval::point(m), rad)
-        })
-        .unzip();
-    let frames: Vec<Transform<Interval>> = forward_kinematics(model, data, &c).to_vec();
-    // joint i's axis and a point on it: frame i-1 (the base for i = 0)
-    let axis = |i: usize| -> (V3<Interval>, V3<Interval>) {
-        if i == 0 {
-            (
-                [Interval::ZERO, Interval::ZERO, Interval::ONE],
-                [Interval::ZERO; 3],
-            )
-        } else {
-            let t = &frames[i - 1];
-            ([t.rot[0][2], t.rot[1][2], t.rot[2][2]], t.pos)
-        }
-    };
-    let axes: Vec<_> = (0..n).map(axis).collect();
-    geometry
-        .links
-        .iter()
-        .enumerate()
-        .map(|(k, g)| {
-            let t = &frames[k];
-            let ends = g
-                .ends
-                .iter()
-                .zip(&g.dist)
-                .map(|(x, dist)| {
-                    let p = t.apply(x.map(Interval::point));
-                    let gens = (0..=k)
-                        .filter(|&i| r[i] > 0.0)
-                        .map(|i| {
-                            let (z, o) = axes[i];
-                            let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-                            icross(z, d).map(|v| v * r[i])
-                        })
-                        .collect();
-                    // ρ = ½ Σ_{i,j≤k} r_i r_j L_{max(i,j)}
-                    let mut rho = Interval::ZERO;
-                    for i in 0..=k {
-                        for j in 0..=k {
-                            if r[i] > 0.0 && r[j] > 0.0 {
-                                rho += Interval::point(r[i]) * Interval::point(r[j])
-                                    * Interval::point(dist[i.max(j)]);
-                            }
-                        }
-                    }
-                    PointEnclosure {
-                        center: p,
-                        gens,
-                        remainder: (rho * Interval::point(0.5)).hi(),
-                    }
-                })
-                .collect();
-            LinkEnclosure {
-                ends,
-                radius: g.radius,
-            }
-        })
-        .collect()
+    Linearization::new(model, geometry, data, q).enclosures()
 }

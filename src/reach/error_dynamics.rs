@@ -136,12 +136,16 @@ fn mat_t_vec(m: &IMat3, d: &IVec3) -> IVec3 {
 /// `sup(aᵀ m) + rᵀ|a|` and `inf(aᵀ m) − rᵀ|a|`: the support of the box
 /// `m ± r` along `a` and minus along `−a`, for any vector in the interval vector `a`.
 #[inline]
-fn box_support(a: &IVec3, m: &IVec3, r: &[f64; ERR_DIM]) -> (f64, f64) {
+fn box_support(a: &IVec3, m: &[f64; ERR_DIM], r: &[f64; ERR_DIM]) -> (f64, f64) {
     let mut s = Interval::ZERO;
     let mut spread = Interval::ZERO;
     for i in 0..ERR_DIM {
-        s += a[i] * m[i];
-        spread += Interval::point(a[i].mag()) * Interval::point(r[i]);
+        if m[i] != 0.0 {
+            s += a[i].mul_point(m[i]);
+        }
+        if r[i] != 0.0 {
+            spread += Interval::point(a[i].mag()).mul_point(r[i]);
+        }
     }
     ((s + spread).hi(), (s - spread).lo())
 }
@@ -211,21 +215,59 @@ impl JointErrorReach {
     /// Bounds of `e`, `ė` and the feedback over time interval `k`
     /// (`[kδ, (k+1)δ]` after the initial time) from the initial error box.
     pub fn interval(&self, x0: &InitialError, k: usize) -> ErrorInterval {
-        let m = IVec3::from_column_slice(&x0.center);
-        let row = &self.steps[k];
-        let eval = |d: &DirectionStep| -> Interval {
-            let (h0, l0) = box_support(&d.a0, &m, &x0.radius);
-            let (h1, l1) = box_support(&d.a1, &m, &x0.radius);
-            let (hf, lf) = box_support(&d.af, &m, &x0.radius);
-            let hi = (Interval::point(h0.max(h1)) + Interval::point(hf) + Interval::point(d.input)).hi();
-            let lo = (Interval::point(l0.min(l1)) + Interval::point(lf) - Interval::point(d.input)).lo();
-            Interval::new(lo, hi).unwrap_or(Interval::ENTIRE)
-        };
-        ErrorInterval {
-            e: eval(&row[0]),
-            ed: eval(&row[1]),
-            feedback: eval(&row[2]),
+        let mut out = [ErrorInterval {
+            e: Interval::ZERO,
+            ed: Interval::ZERO,
+            feedback: Interval::ZERO,
+        }];
+        self.intervals(x0, k, &mut out);
+        out[0]
+    }
+
+    /// Bounds over the consecutive intervals `k .. k + out.len()` (faster than
+    /// one by one: the time-point supports are shared by neighbours).
+    pub fn intervals(&self, x0: &InitialError, k: usize, out: &mut [ErrorInterval]) {
+        // the box m ± r with a point centre: the centre enclosure's radius
+        // joins the box radius
+        let mut m = [0.0; ERR_DIM];
+        let mut r = x0.radius;
+        for i in 0..ERR_DIM {
+            let (c, rad) = x0.center[i].mid_rad();
+            m[i] = c;
+            if rad > 0.0 {
+                r[i] = (Interval::point(r[i]) + Interval::point(rad)).hi();
+            }
         }
+        let count = out.len();
+        // time-point supports at k, k+1, …: Φ_jᵀd = a0 of step j = a1 of step j−1
+        let point = |j: usize, dir: usize| -> (f64, f64) {
+            if j < self.steps.len() {
+                box_support(&self.steps[j][dir].a0, &m, &r)
+            } else {
+                box_support(&self.steps[j - 1][dir].a1, &m, &r)
+            }
+        };
+        let mut prev: [(f64, f64); DIRECTIONS] = std::array::from_fn(|d| point(k, d));
+        for (i, slot) in out.iter_mut().enumerate() {
+            let step = &self.steps[k + i];
+            let next: [(f64, f64); DIRECTIONS] = std::array::from_fn(|d| point(k + i + 1, d));
+            let eval = |d: usize| -> Interval {
+                let (h0, l0) = prev[d];
+                let (h1, l1) = next[d];
+                let (hf, lf) = box_support(&step[d].af, &m, &r);
+                let input = Interval::point(step[d].input);
+                let hi = (Interval::point(h0.max(h1)) + Interval::point(hf) + input).hi();
+                let lo = (Interval::point(l0.min(l1)) + Interval::point(lf) - input).lo();
+                Interval::new(lo, hi).unwrap_or(Interval::ENTIRE)
+            };
+            *slot = ErrorInterval {
+                e: eval(0),
+                ed: eval(1),
+                feedback: eval(2),
+            };
+            prev = next;
+        }
+        debug_assert_eq!(count, out.len());
     }
 
     /// Number of precomputed intervals.
@@ -254,14 +296,21 @@ impl ErrorReach {
         let n = kp.len();
         for (what, v) in [("kv", kv), ("ki", ki), ("w", w)] {
             if v.len() != n {
-                return Err(ReachError::Length { what, expected: n, got: v.len() });
+                return Err(ReachError::Length {
+                    what,
+                    expected: n,
+                    got: v.len(),
+                });
             }
         }
         if steps == 0 {
             return Err(ReachError::NoSteps);
         }
         if let Some(j) = w.iter().position(|x| !(x.is_finite() && *x >= 0.0)) {
-            return Err(ReachError::BadDisturbance { joint: j, value: w[j] });
+            return Err(ReachError::BadDisturbance {
+                joint: j,
+                value: w[j],
+            });
         }
         let joints = (0..n)
             .map(|j| JointErrorReach::new(kp[j], kv[j], ki[j], w[j], dt, steps))
@@ -290,7 +339,9 @@ mod tests {
         let mut t = 0.0;
         let mut out = vec![(0.0, x[1], x[2], j.ki * x[0] + j.kp * x[1] + j.kv * x[2])];
         while t < t_end - 1e-12 {
-            let add = |a: [f64; 3], b: [f64; 3], s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+            let add = |a: [f64; 3], b: [f64; 3], s: f64| {
+                [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]]
+            };
             let k1 = f(t, x);
             let k2 = f(t + h / 2.0, add(x, k1, h / 2.0));
             let k3 = f(t + h / 2.0, add(x, k2, h / 2.0));
@@ -317,7 +368,13 @@ mod tests {
             Box::new(|_| 0.0),
             Box::new(move |_| w_max),
             Box::new(move |_| -w_max),
-            Box::new(move |t| if (t / 0.013) as i64 % 2 == 0 { w_max } else { -w_max }),
+            Box::new(move |t| {
+                if (t / 0.013) as i64 % 2 == 0 {
+                    w_max
+                } else {
+                    -w_max
+                }
+            }),
             Box::new(move |t| if t < 0.05 { -w_max } else { w_max }),
         ];
         for sx in [-1.0, 1.0] {
@@ -330,8 +387,16 @@ mod tests {
                         let b = &bounds[k];
                         let slack = 1e-9; // the RK4 reference is not exact
                         assert!(b.e.inflate(slack).contains(e), "t={t}: e {e} ∉ {:?}", b.e);
-                        assert!(b.ed.inflate(slack).contains(ed), "t={t}: ė {ed} ∉ {:?}", b.ed);
-                        assert!(b.feedback.inflate(slack).contains(fb), "t={t}: ν {fb} ∉ {:?}", b.feedback);
+                        assert!(
+                            b.ed.inflate(slack).contains(ed),
+                            "t={t}: ė {ed} ∉ {:?}",
+                            b.ed
+                        );
+                        assert!(
+                            b.feedback.inflate(slack).contains(fb),
+                            "t={t}: ν {fb} ∉ {:?}",
+                            b.feedback
+                        );
                     }
                 }
             }
@@ -359,7 +424,10 @@ mod tests {
     #[test]
     fn without_disturbance_and_uncertainty_the_sets_are_thin() {
         let reach = ErrorReach::new(&[5.0], &[60.0], &[0.0], &[0.0], 4e-3, 50).unwrap();
-        let init = InitialError { center: [0.0, 1e-3, 0.0].map(Interval::point), radius: [0.0; 3] };
+        let init = InitialError {
+            center: [0.0, 1e-3, 0.0].map(Interval::point),
+            radius: [0.0; 3],
+        };
         let b = reach.joints[0].interval(&init, 10);
         // e moves by at most |ė|·δ over an interval, ė is O(e·Kp·δ)
         assert!(b.e.width() < 1e-5, "{:?}", b.e);
@@ -368,8 +436,17 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_refused() {
-        assert!(matches!(ErrorReach::new(&[5.0], &[60.0], &[0.0], &[-1.0], 4e-3, 10), Err(ReachError::BadDisturbance { .. })));
-        assert!(matches!(ErrorReach::new(&[5.0], &[60.0], &[0.0], &[1.0], 4e-3, 0), Err(ReachError::NoSteps)));
-        assert!(matches!(ErrorReach::new(&[5.0], &[60.0, 1.0], &[0.0], &[1.0], 4e-3, 10), Err(ReachError::Length { .. })));
+        assert!(matches!(
+            ErrorReach::new(&[5.0], &[60.0], &[0.0], &[-1.0], 4e-3, 10),
+            Err(ReachError::BadDisturbance { .. })
+        ));
+        assert!(matches!(
+            ErrorReach::new(&[5.0], &[60.0], &[0.0], &[1.0], 4e-3, 0),
+            Err(ReachError::NoSteps)
+        ));
+        assert!(matches!(
+            ErrorReach::new(&[5.0], &[60.0, 1.0], &[0.0], &[1.0], 4e-3, 10),
+            Err(ReachError::Length { .. })
+        ));
     }
 }

@@ -40,7 +40,12 @@ pub enum ExpmError {
 /// Upper bound of `‖A‖∞` (largest absolute row sum).
 fn norm_inf_up<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
     (0..D)
-        .map(|i| (0..D).map(|j| Interval::point(a[(i, j)].abs())).sum::<Interval>().hi())
+        .map(|i| {
+            (0..D)
+                .map(|j| Interval::point(a[(i, j)].abs()))
+                .sum::<Interval>()
+                .hi()
+        })
         .fold(0.0, f64::max)
 }
 
@@ -168,7 +173,11 @@ mod tests {
                 for j in 0..2 {
                     let iv = t.phi[(i, j)];
                     // the closed form has its own rounding: compare with a margin
-                    assert!(iv.inflate(1e-13).contains(ex[(i, j)]), "{dt}: {iv:?} vs {}", ex[(i, j)]);
+                    assert!(
+                        iv.inflate(1e-13).contains(ex[(i, j)]),
+                        "{dt}: {iv:?} vs {}",
+                        ex[(i, j)]
+                    );
                     assert!(iv.width() < 1e-13, "width {}", iv.width());
                 }
             }
@@ -193,7 +202,10 @@ mod tests {
             let lam = s / dt;
             let interp = x0 * (1.0 - lam) + x1 * lam;
             for c in 0..2 {
-                assert!(fx[c].inflate(1e-12).contains(x[c] - interp[c]), "s={s} c={c}");
+                assert!(
+                    fx[c].inflate(1e-12).contains(x[c] - interp[c]),
+                    "s={s} c={c}"
+                );
             }
         }
     }

@@ -12,7 +12,7 @@ mod error_dynamics;
 mod expm;
 
 pub use cartesian::{
-    CartesianModel, LinkEnclosure, LinkGeometry, PointEnclosure, link_enclosures,
+    CartesianModel, Linearization, LinkEnclosure, LinkGeometry, PointEnclosure, link_enclosures,
 };
 pub use error_dynamics::{
     ERR_DIM, ErrorInterval, ErrorReach, InitialError, JointErrorReach, ReachError,

@@ -41,7 +41,10 @@ pub fn christoffel<S: Scalar>(
     out: &mut [S],
 ) {
     let n = model.dof();
-    assert!(q.len() == n && out.len() == n * n * n, "christoffel: wrong slice lengths");
+    assert!(
+        q.len() == n && out.len() == n * n * n,
+        "christoffel: wrong slice lengths"
+    );
     // dh[k][i*n + j] = ∂H_ij/∂q_k
     let mut dh = vec![S::zero(); n * n * n];
     let mut qd: Vec<Dual<S>> = q.iter().map(|&x| Dual::constant(x)).collect();

@@ -278,7 +278,10 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
         for k in 0..3 {
             ck.finite(&format!("{}[{k}]", p("com")), l.com[k])?;
             ck.nonneg(&format!("{}[{k}]", p("inertia")), l.inertia[k])?;
-            ck.finite(&format!("{}[{k}]", p("inertia_products")), l.inertia_products[k])?;
+            ck.finite(
+                &format!("{}[{k}]", p("inertia_products")),
+                l.inertia_products[k],
+            )?;
         }
         let [ixx, iyy, izz] = l.inertia;
         let [ixy, ixz, iyz] = l.inertia_products;
@@ -349,7 +352,10 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
                 }
                 (sa, sb)
             }
-            None => ([-pstar[0].mid(), -pstar[1].mid(), -pstar[2].mid()], [0.0; 3]),
+            None => (
+                [-pstar[0].mid(), -pstar[1].mid(), -pstar[2].mid()],
+                [0.0; 3],
+            ),
         };
         links.push(Link {
             name: l.name.clone(),
@@ -415,14 +421,18 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
             ki
         }
     };
-    let model_error =
-        ck.per_joint("controller.model_error", &c.model_error, n, |fl, x| ck.nonneg(fl, x))?;
+    let model_error = ck.per_joint("controller.model_error", &c.model_error, n, |fl, x| {
+        ck.nonneg(fl, x)
+    })?;
     let uq = ck.per_joint("state_uncertainty.q", &f.state_uncertainty.q, n, |fl, x| {
         ck.nonneg(fl, x)
     })?;
-    let uqd = ck.per_joint("state_uncertainty.qd", &f.state_uncertainty.qd, n, |fl, x| {
-        ck.nonneg(fl, x)
-    })?;
+    let uqd = ck.per_joint(
+        "state_uncertainty.qd",
+        &f.state_uncertainty.qd,
+        n,
+        |fl, x| ck.nonneg(fl, x),
+    )?;
 
     Ok(RobotModel {
         name: f.name,
@@ -444,7 +454,11 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
 /// Whether a symmetric 3×3 matrix is positive semi-definite (Sylvester's
 /// criterion on all principal minors, with a relative tolerance).
 fn is_psd3(m: &[[f64; 3]; 3]) -> bool {
-    let scale = m.iter().flatten().fold(0.0f64, |a, &x| a.max(x.abs())).max(f64::MIN_POSITIVE);
+    let scale = m
+        .iter()
+        .flatten()
+        .fold(0.0f64, |a, &x| a.max(x.abs()))
+        .max(f64::MIN_POSITIVE);
     let tol = -1e-12 * scale * scale;
     let minor2 = |i: usize, j: usize| m[i][i] * m[j][j] - m[i][j] * m[j][i];
     let det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])

@@ -19,7 +19,11 @@ use crate::scalar::Scalar;
 /// The joint angle `θ = q + offset` (no rounding when the offset is zero).
 #[inline(always)]
 pub(crate) fn joint_angle<S: Scalar>(dh: &Dh, q: S) -> S {
-    if dh.offset == 0.0 { q } else { q + S::cst(dh.offset) }
+    if dh.offset == 0.0 {
+        q
+    } else {
+        q + S::cst(dh.offset)
+    }
 }
 
 /// `Rx(α) u`.

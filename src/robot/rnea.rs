@@ -55,7 +55,14 @@ pub(crate) fn friction_torque<S: Scalar>(motor: &super::model::Motor, qd: S) -> 
 fn cross_pstar<S: Scalar>(dh: &super::model::Dh, a: V3<S>) -> V3<S> {
     match dh.pstar_point {
         Some(p) => cross_cst(a, p),
-        None => cross(a, [S::param(dh.pstar[0]), S::param(dh.pstar[1]), S::param(dh.pstar[2])]),
+        None => cross(
+            a,
+            [
+                S::param(dh.pstar[0]),
+                S::param(dh.pstar[1]),
+                S::param(dh.pstar[2]),
+            ],
+        ),
     }
 }
 

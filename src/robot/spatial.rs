@@ -164,8 +164,18 @@ pub fn cross_cst<S: Scalar>(a: V3<S>, k: [f64; 3]) -> V3<S> {
 /// matrix — principal axes — costs three products).
 #[inline(always)]
 pub fn mat_vec_cst<S: Scalar>(m: &[[f64; 3]; 3], v: V3<S>) -> V3<S> {
-    if m[0][1] == 0.0 && m[0][2] == 0.0 && m[1][0] == 0.0 && m[1][2] == 0.0 && m[2][0] == 0.0 && m[2][1] == 0.0 {
-        return [v[0].mul_f64(m[0][0]), v[1].mul_f64(m[1][1]), v[2].mul_f64(m[2][2])];
+    if m[0][1] == 0.0
+        && m[0][2] == 0.0
+        && m[1][0] == 0.0
+        && m[1][2] == 0.0
+        && m[2][0] == 0.0
+        && m[2][1] == 0.0
+    {
+        return [
+            v[0].mul_f64(m[0][0]),
+            v[1].mul_f64(m[1][1]),
+            v[2].mul_f64(m[2][2]),
+        ];
     }
     let row = |r: &[f64; 3]| {
         let mut acc: Option<S> = None;

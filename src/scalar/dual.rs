@@ -24,12 +24,18 @@ impl<S: Scalar> Dual<S> {
     /// A variable with derivative seed 1.
     #[inline]
     pub fn var(x: S) -> Self {
-        Dual { re: x, du: S::one() }
+        Dual {
+            re: x,
+            du: S::one(),
+        }
     }
     /// A constant (derivative 0).
     #[inline]
     pub fn constant(x: S) -> Self {
-        Dual { re: x, du: S::zero() }
+        Dual {
+            re: x,
+            du: S::zero(),
+        }
     }
 }
 
@@ -37,7 +43,10 @@ impl<S: Scalar> Add for Dual<S> {
     type Output = Self;
     #[inline(always)]
     fn add(self, o: Self) -> Self {
-        Dual { re: self.re + o.re, du: self.du + o.du }
+        Dual {
+            re: self.re + o.re,
+            du: self.du + o.du,
+        }
     }
 }
 
@@ -45,7 +54,10 @@ impl<S: Scalar> Sub for Dual<S> {
     type Output = Self;
     #[inline(always)]
     fn sub(self, o: Self) -> Self {
-        Dual { re: self.re - o.re, du: self.du - o.du }
+        Dual {
+            re: self.re - o.re,
+            du: self.du - o.du,
+        }
     }
 }
 
@@ -53,7 +65,10 @@ impl<S: Scalar> Mul for Dual<S> {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        Dual { re: self.re * o.re, du: self.re * o.du + self.du * o.re }
+        Dual {
+            re: self.re * o.re,
+            du: self.re * o.du + self.du * o.re,
+        }
     }
 }
 
@@ -61,7 +76,10 @@ impl<S: Scalar> Neg for Dual<S> {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
-        Dual { re: -self.re, du: -self.du }
+        Dual {
+            re: -self.re,
+            du: -self.du,
+        }
     }
 }
 
@@ -98,17 +116,32 @@ impl<S: Scalar> Scalar for Dual<S> {
     #[inline]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
-        Dual { re: s, du: c * self.du }
+        Dual {
+            re: s,
+            du: c * self.du,
+        }
     }
     #[inline]
     fn cos(self) -> Self {
         let (s, c) = self.re.sin_cos();
-        Dual { re: c, du: -(s * self.du) }
+        Dual {
+            re: c,
+            du: -(s * self.du),
+        }
     }
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
         let (s, c) = self.re.sin_cos();
-        (Dual { re: s, du: c * self.du }, Dual { re: c, du: -(s * self.du) })
+        (
+            Dual {
+                re: s,
+                du: c * self.du,
+            },
+            Dual {
+                re: c,
+                du: -(s * self.du),
+            },
+        )
     }
     #[inline]
     fn enclosure(self) -> Interval {
@@ -116,7 +149,10 @@ impl<S: Scalar> Scalar for Dual<S> {
     }
     #[inline(always)]
     fn mul_f64(self, k: f64) -> Self {
-        Dual { re: self.re.mul_f64(k), du: self.du.mul_f64(k) }
+        Dual {
+            re: self.re.mul_f64(k),
+            du: self.du.mul_f64(k),
+        }
     }
     #[inline]
     fn sign_select(x: Self, pos: f64, neg: f64) -> Self {
@@ -147,7 +183,10 @@ mod tests {
     fn nested_duals_give_second_derivative() {
         // f''(x) = 2 sin x + 4x cos x - x² sin x
         let x = 0.9_f64;
-        let xx = Dual { re: Dual::var(x), du: Dual::constant(1.0) };
+        let xx = Dual {
+            re: Dual::var(x),
+            du: Dual::constant(1.0),
+        };
         let r = f(xx);
         let exact = 2.0 * x.sin() + 4.0 * x * x.cos() - x * x * x.sin();
         assert!((r.du.du - exact).abs() < 1e-13);

@@ -1019,7 +1019,11 @@ impl<'a> Timeline<'a> {
             starts.push(s);
             s += Interval::point(checked_duration(p, i)?);
         }
-        Ok(Timeline { traj, starts, end: s })
+        Ok(Timeline {
+            traj,
+            starts,
+            end: s,
+        })
     }
 
     /// An enclosure of the exact end time, s.
@@ -1032,7 +1036,10 @@ impl<'a> Timeline<'a> {
     /// the window only. Together they cover every instant of `[ta, tb]` that
     /// lies in the trajectory; times past the end get the end state.
     pub fn piece_ranges(&self, ta: f64, tb: f64) -> Vec<StateRanges> {
-        let first = self.starts.partition_point(|s| s.hi() < ta).saturating_sub(1);
+        let first = self
+            .starts
+            .partition_point(|s| s.hi() < ta)
+            .saturating_sub(1);
         let mut out = Vec::with_capacity(2);
         for i in first..self.traj.pieces.len() {
             let p = &self.traj.pieces[i];

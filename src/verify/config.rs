@@ -35,6 +35,8 @@ pub struct VerifierConfig {
     pub default_v_max: f64,
     /// Default curtain response time when the request gives none, s.
     pub default_response_time: f64,
+    /// Intervals checked together as one coarse box before refining (1 = off).
+    pub window: usize,
     /// Allowed mismatch at trajectory joins (position rad, velocity rad/s,
     /// acceleration rad/s²); any mismatch is enclosed in the error sets.
     pub continuity_tolerance: f64,
@@ -47,7 +49,7 @@ impl Default for VerifierConfig {
             max_horizon: 4.0,
             braking: BrakingConfig {
                 t_min: 0.02,
-                t_max: 1.0,
+                t_max: 0.5,
                 step: 0.02,
             },
             stationary_speed: 0.05,
@@ -56,6 +58,7 @@ impl Default for VerifierConfig {
             default_v_max: 2.0,
             default_response_time: 0.05,
             continuity_tolerance: 1e-6,
+            window: 8,
         }
     }
 }

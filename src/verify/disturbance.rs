@@ -52,7 +52,9 @@ mod tests {
                 .links
                 .iter()
                 .map(|l| {
-                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     let u = (seed >> 11) as f64 / (1u64 << 53) as f64;
                     l.limits.q_min + u * (l.limits.q_max - l.limits.q_min)
                 })

@@ -4,20 +4,18 @@
 //! * `validate` — every field checked, errors name their path;
 //! * `config` — time step, horizon, braking grid, defaults;
 //! * `disturbance` — a table-free sound bound of `W = H⁻¹ τ_ME`;
-//! * `torque` — the torque engines (cell table, direct interval RNEA);
 //! * `verifier` — [`Verifier`]: reachable sets along committed + candidate +
 //!   stop, the braking search of Fig. 4, and the checks of Def. 3.
 
 mod config;
 mod disturbance;
-mod torque;
 mod validate;
 mod verifier;
 mod wire;
 
+pub use crate::cells::TorqueEngine;
 pub use config::{BrakingConfig, VerifierConfig};
 pub use disturbance::rotor_disturbance_bound;
-pub use torque::{TorqueEngine, TorqueError};
 pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};
 pub use wire::{

@@ -151,7 +151,10 @@ pub(crate) fn validate(
     if t_committed > cfg.max_horizon {
         return Err(ValidationError::new(
             "committed",
-            format!("lasts {t_committed} s, longer than the horizon {} s", cfg.max_horizon),
+            format!(
+                "lasts {t_committed} s, longer than the horizon {} s",
+                cfg.max_horizon
+            ),
         ));
     }
     if req.candidates.is_empty() {
@@ -160,7 +163,11 @@ pub(crate) fn validate(
     if req.candidates.len() > cfg.max_candidates {
         return Err(ValidationError::new(
             "candidates",
-            format!("at most {} candidates, got {}", cfg.max_candidates, req.candidates.len()),
+            format!(
+                "at most {} candidates, got {}",
+                cfg.max_candidates,
+                req.candidates.len()
+            ),
         ));
     }
     let tol = ContinuityTolerance::uniform(cfg.continuity_tolerance);
@@ -168,7 +175,10 @@ pub(crate) fn validate(
     for (i, c) in req.candidates.iter().enumerate() {
         let field = format!("candidates[{i}]");
         if c.name.trim().is_empty() {
-            return Err(ValidationError::new(format!("{field}.name"), "must not be empty"));
+            return Err(ValidationError::new(
+                format!("{field}.name"),
+                "must not be empty",
+            ));
         }
         let plan = match (&c.trajectory, c.stop) {
             (Some(_), true) => {

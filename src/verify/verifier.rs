@@ -24,11 +24,13 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::config::VerifierConfig;
-use super::torque::TorqueEngine;
 use super::validate::{CandidatePlan, Validated, ValidationError, validate};
 use super::wire::{Reason, SetOut, TorqueBoundsOut, Verdict, VerifyRequest, VerifyResponse};
+use crate::cells::{CellError, CellTable, TorqueEngine, w_bound};
 use crate::interval::Interval;
-use crate::reach::{CartesianModel, ErrorInterval, ErrorReach, InitialError, ReachError, link_enclosures};
+use crate::reach::{
+    CartesianModel, ErrorInterval, ErrorReach, InitialError, Linearization, ReachError,
+};
 use crate::robot::{Data, RobotModel};
 use crate::trajectory::{BrakingGrid, Timeline, Trajectory, TrajectoryError, stop_trajectory};
 
@@ -63,6 +65,9 @@ pub enum VerifierSetupError {
     /// The reachable-set tables could not be built.
     #[error(transparent)]
     Reach(#[from] ReachError),
+    /// The cell table does not fit the robot.
+    #[error(transparent)]
+    Cells(#[from] CellError),
 }
 
 /// The immutable verifier: model, precomputed tables and settings, shared by
@@ -88,7 +93,6 @@ impl std::fmt::Debug for Verifier {
 
 /// The result of checking one time interval.
 struct IntervalOutcome {
-    stationary: bool,
     violation: Option<Reason>,
     clearance: f64,
     torque: Option<Vec<Interval>>,
@@ -137,12 +141,25 @@ impl Run {
     }
 }
 
+/// Intervals whose error bounds are computed together.
+const ERROR_CHUNK: usize = 32;
+
 /// Per-request context shared by the candidates.
 struct Request {
     v: Validated,
     init: Vec<InitialError>,
-    /// Error bounds per interval, computed once on first use.
-    errors: Vec<OnceLock<Vec<ErrorInterval>>>,
+    /// Error bounds per chunk of [`ERROR_CHUNK`] intervals (`[chunk][joint][i]`),
+    /// computed once on first use.
+    errors: Vec<OnceLock<Vec<Vec<ErrorInterval>>>>,
+}
+
+/// What a span check needs besides the span.
+struct SpanCtx<'a> {
+    r: &'a Request,
+    timeline: &'a Timeline<'a>,
+    t_still: f64,
+    slack: &'a [[f64; 3]],
+    want: Want,
 }
 
 /// Which checks a run performs.
@@ -168,7 +185,10 @@ impl Verifier {
         };
         let c = &config;
         if !(c.time_step.is_finite() && c.time_step > 0.0 && c.time_step <= 0.1) {
-            return Err(bad("time_step", format!("must be in (0, 0.1] s, got {}", c.time_step)));
+            return Err(bad(
+                "time_step",
+                format!("must be in (0, 0.1] s, got {}", c.time_step),
+            ));
         }
         if !(c.max_horizon.is_finite() && c.max_horizon > c.time_step && c.max_horizon <= 60.0) {
             return Err(bad(
@@ -198,6 +218,29 @@ impl Verifier {
             reach,
             torque,
         })
+    }
+
+    /// A verifier whose disturbance bound `W = H⁻¹(Q_limits)·τ_ME` comes from
+    /// the cell table's `H⁻¹` enclosures, bounding torques with the table
+    /// (`direct = false`) or by interval RNEA over the box (`direct = true`).
+    pub fn with_table(
+        model: Arc<RobotModel>,
+        table: Arc<CellTable>,
+        direct: bool,
+        config: VerifierConfig,
+    ) -> Result<Self, VerifierSetupError> {
+        let w = w_bound(&table, &model)?;
+        let engine = if direct {
+            TorqueEngine::Direct
+        } else {
+            TorqueEngine::table(table, &model)?
+        };
+        Verifier::new(model, &w, engine, config)
+    }
+
+    /// The torque engine.
+    pub fn torque_engine(&self) -> &TorqueEngine {
+        &self.torque
     }
 
     /// The robot model.
@@ -236,7 +279,9 @@ impl Verifier {
             })
             .collect();
         let request = Request {
-            errors: (0..self.reach.steps).map(|_| OnceLock::new()).collect(),
+            errors: (0..self.reach.steps.div_ceil(ERROR_CHUNK))
+                .map(|_| OnceLock::new())
+                .collect(),
             v,
             init,
         };
@@ -253,15 +298,30 @@ impl Verifier {
         })
     }
 
-    fn errors<'r>(&self, r: &'r Request, k: usize) -> &'r [ErrorInterval] {
-        r.errors[k].get_or_init(|| {
+    /// The error bounds of joint `j` over interval `k`.
+    fn error(&self, r: &Request, j: usize, k: usize) -> ErrorInterval {
+        let chunk = r.errors[k / ERROR_CHUNK].get_or_init(|| {
+            let first = (k / ERROR_CHUNK) * ERROR_CHUNK;
+            let count = ERROR_CHUNK.min(self.reach.steps - first);
             self.reach
                 .joints
                 .iter()
                 .zip(&r.init)
-                .map(|(j, x0)| j.interval(x0, k))
+                .map(|(jr, x0)| {
+                    let mut v = vec![
+                        ErrorInterval {
+                            e: Interval::ZERO,
+                            ed: Interval::ZERO,
+                            feedback: Interval::ZERO,
+                        };
+                        count
+                    ];
+                    jr.intervals(x0, first, &mut v);
+                    v
+                })
                 .collect()
-        })
+        });
+        chunk[j][k % ERROR_CHUNK]
     }
 
     /// Start and end (s) of interval `k`, enclosing the exact `[kδ, (k+1)δ]`.
@@ -273,10 +333,12 @@ impl Verifier {
         )
     }
 
-    /// Checks interval `k` of the desired trajectory `traj`, stationary in its
-    /// desired motion from `t_still` (s) on.
+    /// Checks the `count` intervals from `k` of the desired trajectory `traj`
+    /// as one span (the hull of their boxes: sound for each of them, looser),
+    /// stationary in its desired motion from `t_still` (s) on. Stationarity is
+    /// only decided for single intervals.
     #[allow(clippy::too_many_arguments)]
-    fn check_interval(
+    fn check_span(
         &self,
         r: &Request,
         data: &mut Data<Interval>,
@@ -284,15 +346,28 @@ impl Verifier {
         t_still: f64,
         slack: &[[f64; 3]],
         k: usize,
+        count: usize,
         want: Want,
     ) -> Result<IntervalOutcome, VerifyError> {
         let n = self.model.dof();
-        let (t0, t1) = self.interval_times(k);
+        let (t0, _) = self.interval_times(k);
+        let (_, t1) = self.interval_times(k + count - 1);
         // one box per trajectory piece active in the interval: positions and
         // velocities are continuous (their hull is kept), the acceleration —
         // hence ν — may jump at a join (a stop), so ν stays per piece
         let pieces = timeline.piece_ranges(t0, t1);
-        let errs = self.errors(r, k);
+        let errs: Vec<ErrorInterval> = (0..n)
+            .map(|j| {
+                let mut h = self.error(r, j, k);
+                for kk in k + 1..k + count {
+                    let e = self.error(r, j, kk);
+                    h.e = h.e.hull(e.e);
+                    h.ed = h.ed.hull(e.ed);
+                    h.feedback = h.feedback.hull(e.feedback);
+                }
+                h
+            })
+            .collect();
         let mut q = vec![Interval::ZERO; n];
         let mut qd = vec![Interval::ZERO; n];
         let mut nus: Vec<Vec<Interval>> = Vec::with_capacity(pieces.len());
@@ -315,33 +390,41 @@ impl Verifier {
             nus.push(nu);
         }
         let nu: Vec<Interval> = (0..n)
-            .map(|j| nus.iter().map(|v| v[j]).reduce(Interval::hull).expect("a piece"))
+            .map(|j| {
+                nus.iter()
+                    .map(|v| v[j])
+                    .reduce(Interval::hull)
+                    .expect("a piece")
+            })
             .collect();
         let v_stat = self.config.stationary_speed;
         let mut out = IntervalOutcome {
-            stationary: false,
             violation: None,
             clearance: f64::INFINITY,
             torque: None,
             set: None,
         };
-        if t0 >= t_still && qd.iter().all(|v| v.mag() <= v_stat) {
-            out.stationary = true;
-            return Ok(out);
-        }
+        debug_assert!(
+            !(count == 1 && t0 >= t_still && qd.iter().all(|v| v.mag() <= v_stat)),
+            "stationary intervals are cut off by run()"
+        );
         let limits = self.model.links.iter().map(|l| &l.limits);
         let joint_ok = q
             .iter()
             .zip(limits.clone())
             .all(|(x, l)| l.q_min <= x.lo() && x.hi() <= l.q_max);
-        let speed_ok = qd.iter().zip(limits.clone()).all(|(v, l)| v.mag() <= l.qd_max);
-        let enclosures = link_enclosures(&self.model, &self.geometry, data, &q);
-        out.clearance = r.v.human.clearance(t1, |dir, norm| {
-            enclosures
-                .iter()
-                .map(|e| e.support(dir, norm))
-                .fold(f64::NEG_INFINITY, f64::max)
-        });
+        let speed_ok = qd
+            .iter()
+            .zip(limits.clone())
+            .all(|(v, l)| v.mag() <= l.qd_max);
+        // the link sets are only needed against a human or for the output
+        let lin = (want.sets || !r.v.human.curtains.is_empty())
+            .then(|| Linearization::new(&self.model, &self.geometry, data, &q));
+        if let Some(lin) = &lin {
+            out.clearance =
+                r.v.human
+                    .clearance(t1, |dir, norm| lin.max_support(dir, norm));
+        }
         if want.sets {
             out.set = Some(SetOut {
                 t0,
@@ -354,7 +437,10 @@ impl Verifier {
                 tau_hi: None,
                 nu_lo: nu.iter().map(|x| x.lo()).collect(),
                 nu_hi: nu.iter().map(|x| x.hi()).collect(),
-                links: enclosures
+                links: lin
+                    .as_ref()
+                    .expect("built for sets")
+                    .enclosures()
                     .iter()
                     .map(|e| {
                         e.zonotope()
@@ -376,7 +462,7 @@ impl Verifier {
         if want.torque && joint_ok {
             let tau = nus
                 .iter()
-                .map(|nu| self.torque.bounds(&self.model, data, &q, &qd, nu))
+                .map(|nu| self.torque.torque_bounds(&self.model, data, &q, &qd, nu))
                 .reduce(|a, b| {
                     let (a, b) = (a?, b?);
                     Ok(a.iter().zip(&b).map(|(x, y)| x.hull(*y)).collect())
@@ -384,10 +470,7 @@ impl Verifier {
                 .expect("a piece");
             match tau {
                 Ok(tau) => {
-                    let within = tau
-                        .iter()
-                        .zip(limits)
-                        .all(|(t, l)| t.mag() <= l.tau_max);
+                    let within = tau.iter().zip(limits).all(|(t, l)| t.mag() <= l.tau_max);
                     if !within && out.violation.is_none() {
                         out.violation = Some(Reason::TorqueLimit);
                     }
@@ -404,7 +487,36 @@ impl Verifier {
         Ok(out)
     }
 
-    /// Checks intervals `from..to` (or until stationary) and accumulates.
+    /// Whether the robot is provably stationary over interval `k`: the desired
+    /// motion is still (`t_k ≥ t_still`) and every joint speed is within
+    /// `V_stationary` (only the velocity boxes are needed).
+    fn stationary_at(
+        &self,
+        r: &Request,
+        timeline: &Timeline<'_>,
+        t_still: f64,
+        slack: &[[f64; 3]],
+        k: usize,
+    ) -> bool {
+        let (t0, t1) = self.interval_times(k);
+        if t0 < t_still {
+            return false;
+        }
+        let v_stat = self.config.stationary_speed;
+        timeline.piece_ranges(t0, t1).iter().all(|des| {
+            (0..self.model.dof()).all(|j| {
+                let ed = self.error(r, j, k).ed.inflate(slack[j][1]);
+                (des.qd[j] - ed).mag() <= v_stat
+            })
+        })
+    }
+
+    /// Checks intervals `from..to`, or up to the first stationary interval,
+    /// and accumulates. Spans of [`VerifierConfig::window`] intervals are
+    /// checked as one box first and bisected only where that fails, down to
+    /// single intervals (so no verdict rests on a coarse check failing, and a
+    /// violation is located at its first interval). With `want.sets` every
+    /// interval is checked on its own.
     #[allow(clippy::too_many_arguments)]
     fn run(
         &self,
@@ -419,12 +531,54 @@ impl Verifier {
         let slack = self.join_slack(traj);
         let timeline = Timeline::new(traj)?;
         let mut run = Run::new();
-        for k in from..to {
-            let o = self.check_interval(r, data, &timeline, t_still, &slack, k, want)?;
-            if o.stationary {
-                run.stationary_time = Some(self.interval_times(k).0);
+        // Def. 3 binds only until stationary: find the first stationary interval
+        let dt = self.config.time_step;
+        let k_still = if t_still.is_finite() {
+            ((t_still / dt).floor().max(0.0) as usize).max(from)
+        } else {
+            to
+        };
+        let end = (k_still..to)
+            .find(|&k| self.stationary_at(r, &timeline, t_still, &slack, k))
+            .unwrap_or(to);
+        let window = if want.sets {
+            1
+        } else {
+            self.config.window.max(1)
+        };
+        let ctx = SpanCtx {
+            r,
+            timeline: &timeline,
+            t_still,
+            slack: &slack,
+            want,
+        };
+        let mut k = from;
+        while k < end {
+            let w = window.min(end - k);
+            if !self.check_tree(&ctx, data, k, w, &mut run)? {
                 return Ok(run);
             }
+            k += w;
+        }
+        if end < to {
+            run.stationary_time = Some(self.interval_times(end).0);
+        }
+        Ok(run)
+    }
+
+    /// Checks `count` intervals from `k` as one span, bisecting on failure;
+    /// `false` once a violation is recorded in `run`.
+    fn check_tree(
+        &self,
+        c: &SpanCtx<'_>,
+        data: &mut Data<Interval>,
+        k: usize,
+        count: usize,
+        run: &mut Run,
+    ) -> Result<bool, VerifyError> {
+        let o = self.check_span(c.r, data, c.timeline, c.t_still, c.slack, k, count, c.want)?;
+        if o.violation.is_none() || count == 1 {
             run.clearance = run.clearance.min(o.clearance);
             if let Some(t) = o.torque {
                 run.add_torque(t);
@@ -434,10 +588,13 @@ impl Verifier {
             }
             if let Some(reason) = o.violation {
                 run.violation = Some((reason, self.interval_times(k).0));
-                return Ok(run);
+                return Ok(false);
             }
+            return Ok(true);
         }
-        Ok(run)
+        let left = count / 2;
+        Ok(self.check_tree(c, data, k, left, run)?
+            && self.check_tree(c, data, k + left, count - left, run)?)
     }
 
     /// Error-set inflation per joint and direction (`e`, `ė`, feedback) that
@@ -470,7 +627,8 @@ impl Verifier {
                 if d == 0.0 {
                     [0.0; 3]
                 } else {
-                    jr.jump_gain.map(|g| (Interval::point(g) * Interval::point(d)).hi())
+                    jr.jump_gain
+                        .map(|g| (Interval::point(g) * Interval::point(d)).hi())
                 }
             })
             .collect()
@@ -559,32 +717,51 @@ impl Verifier {
             sets: false,
         };
         let grid = &self.braking;
-        let stops_in_time = |t_b: f64, data: &mut Data<Interval>| -> Result<(Run, Trajectory), VerifyError> {
-            self.stop_run(r, data, &prefix, k_prefix, t_b, quick)
-        };
+        let stops_in_time =
+            |t_b: f64, data: &mut Data<Interval>| -> Result<(Run, Trajectory), VerifyError> {
+                self.stop_run(r, data, &prefix, k_prefix, t_b, quick)
+            };
         let last = grid.len() - 1;
-        let (longest, _) = stops_in_time(grid[last], &mut data)?;
-        let chosen = if longest.violation.is_none() {
-            last
-        } else {
-            let (shortest, stop) = stops_in_time(grid[0], &mut data)?;
-            if shortest.violation.is_some() {
-                head.merge(shortest);
-                return Ok(verdict(head, Some(grid[0]), Some(stop)));
+        // The longest braking time usually stops in time: check it with the
+        // torques right away, which is then the final pass.
+        let (full, stop) = self.stop_run(r, &mut data, &prefix, k_prefix, grid[last], want_all)?;
+        let in_time = match full.violation {
+            None => {
+                head.merge(full);
+                return Ok(verdict(head, Some(grid[last]), Some(stop)));
             }
-            // invariant: grid[lo] stops in time, grid[hi] does not
-            let (mut lo, mut hi) = (0, last);
-            while hi - lo > 1 {
-                let mid = (lo + hi) / 2;
-                if stops_in_time(grid[mid], &mut data)?.0.violation.is_none() {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
+            // torques failed first: does it stop in time at all?
+            Some((Reason::TorqueLimit, _)) => {
+                stops_in_time(grid[last], &mut data)?.0.violation.is_none()
             }
-            lo
+            Some(_) => false,
         };
-        let (tail, stop) = self.stop_run(r, &mut data, &prefix, k_prefix, grid[chosen], want_all)?;
+        if in_time {
+            // the longest stops in time but its torques exceed the limits;
+            // shorter stops brake harder (Fig. 4): unsafe
+            head.merge(full);
+            return Ok(verdict(head, Some(grid[last]), Some(stop)));
+        }
+        let (shortest, stop) = stops_in_time(grid[0], &mut data)?;
+        if shortest.violation.is_some() {
+            head.merge(shortest);
+            return Ok(verdict(head, Some(grid[0]), Some(stop)));
+        }
+        // invariant: grid[lo] stops in time, grid[hi] does not (the result is
+        // verified below whatever the search found, so monotonicity in the
+        // braking time is a heuristic for speed, not an assumption of soundness)
+        let (mut lo, mut hi) = (0, last);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if stops_in_time(grid[mid], &mut data)?.0.violation.is_none() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let chosen = lo;
+        let (tail, stop) =
+            self.stop_run(r, &mut data, &prefix, k_prefix, grid[chosen], want_all)?;
         head.merge(tail);
         Ok(verdict(head, Some(grid[chosen]), Some(stop)))
     }

@@ -98,8 +98,14 @@ pub struct Sample {
 }
 
 /// Simulates the plant from `(q0, qd0)` tracking `desired` (times relative to
-/// its start) until `t_end` with RK4 step `h`, calling `observe` at every step
-/// point (including t = 0).
+/// its start) until `t_end` with RK4 steps of at most `h`, calling `observe` at
+/// every step point (including t = 0).
+///
+/// The right-hand side must be smooth within a step for RK4 to be accurate:
+/// steps end exactly at the desired trajectory's joins (where `q̈_des` may
+/// jump), and the disturbance is held constant over each step (a
+/// zero-order-hold input, still anywhere in `τ_ME`; bang-bang is decided from
+/// the state at the step's start).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate(
     model: &RobotModel,
@@ -118,34 +124,48 @@ pub fn simulate(
     let mut dist = DisturbanceState::new(kind, &tau_me, rng);
     let mut data = Data::<f64>::new(model);
     let t_max = desired.total_duration();
-    // the control law: τ_c = H ν + C q̇ + g with ν = q̈_des + Kp e + Kv ė
-    let control = |data: &mut Data<f64>, t: f64, q: &[f64], qd: &[f64], tau: &mut [f64], ed: &mut [f64]| {
-        let s = desired.state_at(t.min(t_max)).expect("inside the trajectory");
-        let mut nu = vec![0.0; n];
-        for j in 0..n {
-            let e = s.q[j] - q[j];
-            ed[j] = s.qd[j] - qd[j];
-            nu[j] = s.qdd[j] + kp[j] * e + kv[j] * ed[j];
-        }
-        rnea(model, data, q, qd, &nu, tau);
-    };
-    let accel = |data: &mut Data<f64>, dist: &DisturbanceState, t: f64, q: &[f64], qd: &[f64]| -> Vec<f64> {
+    // join times: RK4 steps must not straddle them
+    let mut joins = Vec::new();
+    let mut acc = 0.0;
+    for p in &desired.pieces {
+        acc += p.duration;
+        joins.push(acc);
+    }
+    // the control law: τ_c = H ν + C q̇ + g with ν = q̈_des + Kp e + Kv ė,
+    // evaluated on the piece active just after `t` (`piece_hint` breaks ties
+    // at a join towards the step's own piece)
+    let control =
+        |data: &mut Data<f64>, t: f64, q: &[f64], qd: &[f64], tau: &mut [f64], ed: &mut [f64]| {
+            let s = desired
+                .state_at(t.clamp(0.0, t_max))
+                .expect("inside the trajectory");
+            let mut nu = vec![0.0; n];
+            for j in 0..n {
+                let e = s.q[j] - q[j];
+                ed[j] = s.qd[j] - qd[j];
+                nu[j] = s.qdd[j] + kp[j] * e + kv[j] * ed[j];
+            }
+            rnea(model, data, q, qd, &nu, tau);
+        };
+    let accel = |data: &mut Data<f64>, d: &[f64], t: f64, q: &[f64], qd: &[f64]| -> Vec<f64> {
         let mut tau = vec![0.0; n];
         let mut ed = vec![0.0; n];
         control(data, t, q, qd, &mut tau, &mut ed);
-        let mut d = vec![0.0; n];
-        dist.value(t, &ed, &tau_me, &mut d);
         for j in 0..n {
             tau[j] += d[j];
         }
-        forward_dynamics(model, data, q, qd, &tau).expect("SPD inertia").as_slice().to_vec()
+        forward_dynamics(model, data, q, qd, &tau)
+            .expect("SPD inertia")
+            .as_slice()
+            .to_vec()
     };
     let (mut q, mut qd) = (q0.to_vec(), qd0.to_vec());
     let mut t = 0.0;
-    let steps = (t_end / h).ceil() as usize;
     let mut tau = vec![0.0; n];
     let mut ed = vec![0.0; n];
-    for step in 0..=steps {
+    let mut d = vec![0.0; n];
+    let mut next_join = 0;
+    loop {
         control(&mut data, t, &q, &qd, &mut tau, &mut ed);
         observe(&Sample {
             t,
@@ -153,23 +173,38 @@ pub fn simulate(
             qd: qd.clone(),
             tau: tau.clone(),
         });
-        if step == steps {
+        if t >= t_end - 1e-12 {
             break;
         }
-        dist.advance(t, &tau_me, rng);
-        let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + s * y).collect() };
-        let a1 = accel(&mut data, &dist, t, &q, &qd);
-        let (q1, v1) = (add(&q, &qd, h / 2.0), add(&qd, &a1, h / 2.0));
-        let a2 = accel(&mut data, &dist, t + h / 2.0, &q1, &v1);
-        let (q2, v2) = (add(&q, &v1, h / 2.0), add(&qd, &a2, h / 2.0));
-        let a3 = accel(&mut data, &dist, t + h / 2.0, &q2, &v2);
-        let (q3, v3) = (add(&q, &v2, h), add(&qd, &a3, h));
-        let a4 = accel(&mut data, &dist, t + h, &q3, &v3);
-        for j in 0..n {
-            q[j] += h / 6.0 * (qd[j] + 2.0 * v1[j] + 2.0 * v2[j] + v3[j]);
-            qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+        while next_join < joins.len() && joins[next_join] <= t + 1e-12 {
+            next_join += 1;
         }
-        t = (step + 1) as f64 * h;
+        let mut t_next = ((t / h + 1e-9).floor() + 1.0) * h;
+        if next_join < joins.len() && joins[next_join] < t_next {
+            t_next = joins[next_join];
+        }
+        t_next = t_next.min(t_end);
+        let step = t_next - t;
+        // stages sit inside (t, t_next): nudge the first stage into the step's
+        // own piece when t is a join
+        let t_in = t + step * 1e-9;
+        dist.advance(t, &tau_me, rng);
+        dist.value(t, &ed, &tau_me, &mut d);
+        let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+            a.iter().zip(b).map(|(x, y)| x + s * y).collect()
+        };
+        let a1 = accel(&mut data, &d, t_in, &q, &qd);
+        let (q1, v1) = (add(&q, &qd, step / 2.0), add(&qd, &a1, step / 2.0));
+        let a2 = accel(&mut data, &d, t + step / 2.0, &q1, &v1);
+        let (q2, v2) = (add(&q, &v1, step / 2.0), add(&qd, &a2, step / 2.0));
+        let a3 = accel(&mut data, &d, t + step / 2.0, &q2, &v2);
+        let (q3, v3) = (add(&q, &v2, step), add(&qd, &a3, step));
+        let a4 = accel(&mut data, &d, t_next - step * 1e-9, &q3, &v3);
+        for j in 0..n {
+            q[j] += step / 6.0 * (qd[j] + 2.0 * v1[j] + 2.0 * v2[j] + v3[j]);
+            qd[j] += step / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+        }
+        t = t_next;
     }
 }
 
@@ -208,7 +243,11 @@ impl Slabs {
         for i in 0..g.len() {
             for j in i + 1..g.len() {
                 let (a, b) = (g[i], g[j]);
-                let n = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+                let n = [
+                    a[1] * b[2] - a[2] * b[1],
+                    a[2] * b[0] - a[0] * b[2],
+                    a[0] * b[1] - a[1] * b[0],
+                ];
                 let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
                 if len > 1e-300 {
                     normals.push([n[0] / len, n[1] / len, n[2] / len]);
@@ -218,17 +257,27 @@ impl Slabs {
         let slabs = normals
             .into_iter()
             .map(|n| {
-                let h: f64 = g.iter().map(|v| (n[0] * v[0] + n[1] * v[1] + n[2] * v[2]).abs()).sum();
+                let h: f64 = g
+                    .iter()
+                    .map(|v| (n[0] * v[0] + n[1] * v[1] + n[2] * v[2]).abs())
+                    .sum();
                 (n, h)
             })
             .collect();
         let c = z.center();
-        Slabs { center: [c[0], c[1], c[2]], slabs }
+        Slabs {
+            center: [c[0], c[1], c[2]],
+            slabs,
+        }
     }
 
     /// Whether `p` is provably outside (beyond the rounding margin).
     pub fn excludes(&self, p: [f64; 3]) -> bool {
-        let d = [p[0] - self.center[0], p[1] - self.center[1], p[2] - self.center[2]];
+        let d = [
+            p[0] - self.center[0],
+            p[1] - self.center[1],
+            p[2] - self.center[2],
+        ];
         self.slabs.iter().any(|(n, h)| {
             let v = (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]).abs();
             v > h * (1.0 + 1e-12) + 1e-14
@@ -261,14 +310,23 @@ pub fn check_sample(
         let set = &sets[i];
         for j in 0..model.dof() {
             if !(set.q_lo[j] <= s.q[j] && s.q[j] <= set.q_hi[j]) {
-                tally.escape(format!("t={} q[{j}]={} ∉ [{}, {}]", s.t, s.q[j], set.q_lo[j], set.q_hi[j]));
+                tally.escape(format!(
+                    "t={} q[{j}]={} ∉ [{}, {}]",
+                    s.t, s.q[j], set.q_lo[j], set.q_hi[j]
+                ));
             }
             if !(set.qd_lo[j] <= s.qd[j] && s.qd[j] <= set.qd_hi[j]) {
-                tally.escape(format!("t={} qd[{j}]={} ∉ [{}, {}]", s.t, s.qd[j], set.qd_lo[j], set.qd_hi[j]));
+                tally.escape(format!(
+                    "t={} qd[{j}]={} ∉ [{}, {}]",
+                    s.t, s.qd[j], set.qd_lo[j], set.qd_hi[j]
+                ));
             }
             if let (Some(lo), Some(hi)) = (&set.tau_lo, &set.tau_hi) {
                 if !(lo[j] <= s.tau[j] && s.tau[j] <= hi[j]) {
-                    tally.escape(format!("t={} tau[{j}]={} ∉ [{}, {}]", s.t, s.tau[j], lo[j], hi[j]));
+                    tally.escape(format!(
+                        "t={} tau[{j}]={} ∉ [{}, {}]",
+                        s.t, s.tau[j], lo[j], hi[j]
+                    ));
                 }
             }
         }
@@ -277,7 +335,10 @@ pub fn check_sample(
             let prev = if k == 0 { [0.0; 3] } else { frames[k - 1].pos };
             for p in [prev, frames[k].pos] {
                 if z.excludes(p) {
-                    tally.escape(format!("t={} link {k} origin {p:?} outside its zonotope", s.t));
+                    tally.escape(format!(
+                        "t={} link {k} origin {p:?} outside its zonotope",
+                        s.t
+                    ));
                 }
             }
         }

@@ -3,9 +3,7 @@
 #![allow(dead_code)]
 
 use reachguard::trajectory::{Trajectory, rest_to_rest};
-use reachguard::verify::{
-    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifyRequest,
-};
+use reachguard::verify::{CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifyRequest};
 
 /// A rest-to-rest quintic master from `a` to `b` over `t` seconds.
 pub fn master(a: &[f64], b: &[f64], t: f64) -> Trajectory {

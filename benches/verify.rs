@@ -1,0 +1,129 @@
+//! Benchmarks of a whole verification (issue #3): the PUMA 560 swinging
+//! towards a light curtain, with 2 candidates (follow, stop) and 4 (follow,
+//! reduce to 75 %, reduce to 50 %, stop), the braking search included, at a
+//! far and a near curtain. Targets: p50 ≤ 1 ms, p99 ≤ 3 ms in-process.
+//!
+//! The torque engine and `W` are those the service uses (the cell table of
+//! the `paper` grid, built once before timing). Percentiles over many single
+//! calls are printed after criterion's runs (`verify percentiles`).
+
+use std::hint::black_box;
+use std::sync::Arc;
+use std::time::Instant;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use reachguard::robot::RobotModel;
+use reachguard::trajectory::{PathState, Trajectory, reduce_speed, rest_to_rest};
+use reachguard::verify::{
+    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, Verifier, VerifierConfig,
+    VerifyRequest,
+};
+
+mod support {
+    include!("support/verifier.rs");
+}
+
+fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> VerifyRequest {
+    let s = m.state_at(t0).unwrap();
+    let mut candidates = vec![CandidateIn {
+        name: "follow".into(),
+        trajectory: Some(m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap()),
+        stop: false,
+    }];
+    if four {
+        for (name, speed) in [("reduce75", 0.75), ("reduce50", 0.5)] {
+            let r = reduce_speed(m, PathState::nominal(t0 + cycle), speed, cycle).unwrap();
+            candidates.push(CandidateIn {
+                name: name.into(),
+                trajectory: Some(r.trajectory),
+                stop: false,
+            });
+        }
+    }
+    candidates.push(CandidateIn {
+        name: "stop".into(),
+        trajectory: None,
+        stop: true,
+    });
+    VerifyRequest {
+        state: StateIn {
+            q: s.q.clone(),
+            qd: s.qd.clone(),
+            integral: None,
+        },
+        state_uncertainty: None,
+        committed: m.slice(t0, t0 + cycle).unwrap(),
+        candidates,
+        human: HumanIn {
+            light_curtains: vec![LightCurtainIn {
+                normal: [1.0, 0.0, 0.0],
+                offset,
+                since_clear: 0.0,
+            }],
+            v_max: Some(2.0),
+            response_time: Some(0.05),
+        },
+        options: OptionsIn::default(),
+    }
+}
+
+fn cases() -> Vec<(&'static str, VerifyRequest)> {
+    let a = [-1.4, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let b = [-0.2, 0.0, -1.4, 0.0, 0.0, 0.0];
+    let m = rest_to_rest(&a, &b, 2.4).unwrap();
+    vec![
+        ("verify_2_candidates_far", request(&m, 1.1, 0.1, 3.0, false)),
+        (
+            "verify_2_candidates_near",
+            request(&m, 1.1, 0.1, 1.25, false),
+        ),
+        ("verify_4_candidates_far", request(&m, 1.1, 0.1, 3.0, true)),
+        (
+            "verify_4_candidates_near",
+            request(&m, 1.1, 0.1, 1.25, true),
+        ),
+    ]
+}
+
+fn percentiles(v: &Verifier, name: &str, req: &VerifyRequest) {
+    let mut us: Vec<f64> = (0..400)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(v.verify(black_box(req)).unwrap());
+            t.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    us.sort_by(f64::total_cmp);
+    let p = |q: f64| us[((us.len() - 1) as f64 * q).round() as usize];
+    println!(
+        "verify percentiles {name}: p50 {:.0} µs, p90 {:.0} µs, p99 {:.0} µs, max {:.0} µs (400 calls)",
+        p(0.5),
+        p(0.9),
+        p(0.99),
+        us[us.len() - 1]
+    );
+}
+
+fn bench_verify(c: &mut Criterion) {
+    let model = Arc::new(RobotModel::puma560());
+    let v = support::verifier(model, VerifierConfig::default());
+    let cases = cases();
+    for (name, req) in &cases {
+        let r = v.verify(req).unwrap();
+        let verdicts: Vec<String> = r
+            .verdicts
+            .iter()
+            .map(|d| format!("{}={:?}/{:?}", d.name, d.reason, d.braking_time))
+            .collect();
+        println!("{name}: {}", verdicts.join(" "));
+        c.bench_function(name, |b| {
+            b.iter(|| black_box(v.verify(black_box(req)).unwrap()))
+        });
+    }
+    for (name, req) in &cases {
+        percentiles(&v, name, req);
+    }
+}
+
+criterion_group!(benches, bench_verify);
+criterion_main!(benches);

@@ -1,0 +1,275 @@
+//! The cell-table file: versioned, checksummed, bound to its robot file.
+//!
+//! Layout (all integers and floats little-endian):
+//!
+//! | offset | size | field |
+//! |---|---|---|
+//! | 0 | 8 | magic `RGCELLS\0` |
+//! | 8 | 4 | format version (`u32`, [`FORMAT_VERSION`]) |
+//! | 12 | 4 | joints `n` (`u32`) |
+//! | 16 | 8 | robot-file hash ([`RobotModel::source_hash`], FNV-1a 64) |
+//! | 24 | 8 | dynamics fingerprint ([`dynamics_fingerprint`](super::dynamics_fingerprint)) |
+//! | 32 | 8 | cells (`u64`) |
+//! | 40 | 4 | intervals per cell (`u32`) |
+//! | 44 | 4 | friction flag (`u32`, informational: friction is evaluated online) |
+//! | 48 | 32·n | per joint: cells `u32` (0 = not gridded), 4 zero bytes, `q_min`, `q_max`, evaluation point (`f64`, rad) |
+//! | 48+32n | 8·entries·cells | per cell, per interval: `lo`, `hi` (`f32`) |
+//! | end−8 | 8 | FNV-1a 64 of every byte before it |
+//!
+//! [`CellTable::load`] checks, in order: magic, version, length against the
+//! header (truncated or trailing data), checksum, robot-file hash, dynamics
+//! fingerprint, then the content (grid valid for the model, bounds ordered).
+//! [`CellTable::save`] writes a temporary file beside the target and renames it,
+//! so a reader never sees half a table.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use super::dependence::JointDependence;
+use super::error::TableFileError;
+use super::grid::{Axis, Grid, GridSpec};
+use super::layout::Layout;
+use super::table::{CellTable, dynamics_fingerprint};
+use crate::robot::{MAX_DOF, RobotModel, fnv1a64};
+
+/// The file's first eight bytes.
+pub const MAGIC: [u8; 8] = *b"RGCELLS\0";
+/// The format version this build reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+const HEADER: usize = 48;
+const PER_JOINT: usize = 32;
+
+fn u32_at(b: &[u8], o: usize) -> u32 {
+    u32::from_le_bytes(b[o..o + 4].try_into().expect("4 bytes"))
+}
+
+fn u64_at(b: &[u8], o: usize) -> u64 {
+    u64::from_le_bytes(b[o..o + 8].try_into().expect("8 bytes"))
+}
+
+fn f64_at(b: &[u8], o: usize) -> f64 {
+    f64::from_bits(u64_at(b, o))
+}
+
+impl CellTable {
+    /// The file image of the table.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let n = self.dof();
+        let mut b = Vec::with_capacity(HEADER + PER_JOINT * n + 4 * self.data.len() + 8);
+        b.extend_from_slice(&MAGIC);
+        b.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+        b.extend_from_slice(&(n as u32).to_le_bytes());
+        b.extend_from_slice(&self.robot_hash.to_le_bytes());
+        b.extend_from_slice(&self.params_hash.to_le_bytes());
+        b.extend_from_slice(&(self.cell_count() as u64).to_le_bytes());
+        b.extend_from_slice(&(self.layout.entries as u32).to_le_bytes());
+        b.extend_from_slice(&u32::from(self.friction.is_some()).to_le_bytes());
+        for (j, axis) in self.grid.axes.iter().enumerate() {
+            let (count, point) = match axis {
+                Axis::Cells(e) => ((e.len() - 1) as u32, 0.0),
+                Axis::Point(p) => (0, *p),
+            };
+            let (lo, hi) = self.grid.limits[j];
+            b.extend_from_slice(&count.to_le_bytes());
+            b.extend_from_slice(&[0u8; 4]);
+            for x in [lo, hi, point] {
+                b.extend_from_slice(&x.to_le_bytes());
+            }
+        }
+        for &v in &self.data {
+            b.extend_from_slice(&v.to_le_bytes());
+        }
+        let sum = fnv1a64(&b);
+        b.extend_from_slice(&sum.to_le_bytes());
+        b
+    }
+
+    /// Writes the table to `path` (via a temporary file in the same directory
+    /// and a rename). Returns the bytes written.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<u64, TableFileError> {
+        let path = path.as_ref();
+        let bytes = self.to_bytes();
+        let mut tmp_name = path
+            .file_name()
+            .map(|s| s.to_os_string())
+            .unwrap_or_default();
+        tmp_name.push(format!(".tmp.{}", std::process::id()));
+        let tmp = path.with_file_name(tmp_name);
+        let io = |p: &Path| {
+            let p = p.to_path_buf();
+            move |source| TableFileError::Io { path: p, source }
+        };
+        let result = (|| {
+            let mut f = std::fs::File::create(&tmp).map_err(io(&tmp))?;
+            f.write_all(&bytes).map_err(io(&tmp))?;
+            f.sync_all().map_err(io(&tmp))?;
+            drop(f);
+            std::fs::rename(&tmp, path).map_err(io(path))
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result.map(|()| bytes.len() as u64)
+    }
+
+    /// Reads a table from `path` for `model`; see [`CellTable::from_bytes`].
+    pub fn load(path: impl AsRef<Path>, model: &RobotModel) -> Result<CellTable, TableFileError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| TableFileError::Io {
+            path: PathBuf::from(path),
+            source,
+        })?;
+        CellTable::from_bytes(&bytes, model)
+    }
+
+    /// Parses a file image for `model`, refusing a wrong magic or version, a
+    /// truncated or over-long file, a bad checksum, another robot file or other
+    /// dynamic parameters, and inconsistent content.
+    pub fn from_bytes(b: &[u8], model: &RobotModel) -> Result<CellTable, TableFileError> {
+        let found = b.len() as u64;
+        if b.len() < MAGIC.len() || b[..8] != MAGIC {
+            if b.len() >= MAGIC.len() || !MAGIC.starts_with(b) {
+                return Err(TableFileError::BadMagic {
+                    found: b[..b.len().min(8)].to_vec(),
+                    expected: MAGIC.to_vec(),
+                });
+            }
+            return Err(TableFileError::Truncated {
+                expected: (HEADER + 8) as u64,
+                found,
+            });
+        }
+        if b.len() < 12 {
+            return Err(TableFileError::Truncated {
+                expected: (HEADER + 8) as u64,
+                found,
+            });
+        }
+        let version = u32_at(b, 8);
+        if version != FORMAT_VERSION {
+            return Err(TableFileError::UnsupportedVersion {
+                found: version,
+                supported: FORMAT_VERSION,
+            });
+        }
+        if b.len() < HEADER {
+            return Err(TableFileError::Truncated {
+                expected: (HEADER + 8) as u64,
+                found,
+            });
+        }
+        let invalid = |reason: String| TableFileError::Invalid { reason };
+        let n = u32_at(b, 12) as usize;
+        let cells = u64_at(b, 32);
+        let entries = u32_at(b, 40) as usize;
+        if n == 0 || n > MAX_DOF {
+            return Err(invalid(format!("{n} joints (1 to {MAX_DOF} allowed)")));
+        }
+        let expected = (entries as u64)
+            .checked_mul(8)
+            .and_then(|e| e.checked_mul(cells))
+            .and_then(|d| d.checked_add((HEADER + PER_JOINT * n + 8) as u64))
+            .ok_or_else(|| invalid(format!("{cells} cells of {entries} intervals overflow")))?;
+        if found < expected {
+            return Err(TableFileError::Truncated { expected, found });
+        }
+        if found > expected {
+            return Err(TableFileError::TrailingData { expected, found });
+        }
+        let body = b.len() - 8;
+        let stored = u64_at(b, body);
+        let computed = fnv1a64(&b[..body]);
+        if stored != computed {
+            return Err(TableFileError::Checksum { stored, computed });
+        }
+        let robot_hash = u64_at(b, 16);
+        if robot_hash != model.source_hash {
+            return Err(TableFileError::RobotHashMismatch {
+                table: robot_hash,
+                robot: model.source_hash,
+            });
+        }
+        let params_hash = u64_at(b, 24);
+        let ours = dynamics_fingerprint(model);
+        if params_hash != ours {
+            return Err(TableFileError::ParameterMismatch {
+                table: params_hash,
+                robot: ours,
+            });
+        }
+        // content
+        if n != model.dof() {
+            return Err(invalid(format!(
+                "{n} joints, the robot has {}",
+                model.dof()
+            )));
+        }
+        let layout = Layout::new(n);
+        if entries != layout.entries {
+            return Err(invalid(format!(
+                "{entries} intervals per cell, expected {}",
+                layout.entries
+            )));
+        }
+        let mut counts = Vec::with_capacity(n);
+        let mut limits = Vec::with_capacity(n);
+        let mut points = Vec::with_capacity(n);
+        for j in 0..n {
+            let o = HEADER + PER_JOINT * j;
+            counts.push(u32_at(b, o));
+            limits.push((f64_at(b, o + 8), f64_at(b, o + 16)));
+            points.push(f64_at(b, o + 24));
+        }
+        let spec = GridSpec::new(counts).map_err(|e| invalid(e.to_string()))?;
+        spec.validate(n, &JointDependence::analyse(model))
+            .map_err(|e| invalid(e.to_string()))?;
+        if spec.total_cells() as u64 != cells {
+            return Err(invalid(format!(
+                "{cells} cells, the grid {spec} has {}",
+                spec.total_cells()
+            )));
+        }
+        for (j, (&(lo, hi), l)) in limits.iter().zip(&model.links).enumerate() {
+            if lo.to_bits() != l.limits.q_min.to_bits() || hi.to_bits() != l.limits.q_max.to_bits()
+            {
+                return Err(invalid(format!(
+                    "limits of q{} differ from the robot's",
+                    j + 1
+                )));
+            }
+        }
+        let mut grid = Grid::new(&spec, model).map_err(|e| invalid(e.to_string()))?;
+        for (axis, &p) in grid.axes.iter_mut().zip(&points) {
+            if let Axis::Point(v) = axis {
+                if !p.is_finite() {
+                    return Err(invalid(format!("evaluation point {p} is not finite")));
+                }
+                *v = p;
+            }
+        }
+        let start = HEADER + PER_JOINT * n;
+        let data: Vec<f32> = b[start..body]
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
+            .collect();
+        for (e, pair) in data.chunks_exact(2).enumerate() {
+            let (lo, hi) = (pair[0], pair[1]);
+            if lo.is_nan()
+                || hi.is_nan()
+                || lo > hi
+                || lo == f32::INFINITY
+                || hi == f32::NEG_INFINITY
+            {
+                return Err(invalid(format!(
+                    "interval {e} (cell {}) is [{lo}, {hi}]",
+                    e / layout.entries
+                )));
+            }
+        }
+        let mut table = CellTable::from_parts(model, spec, grid, data);
+        table.robot_hash = robot_hash;
+        table.params_hash = params_hash;
+        Ok(table)
+    }
+}
