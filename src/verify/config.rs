@@ -58,7 +58,7 @@ impl Default for VerifierConfig {
             default_v_max: 2.0,
             default_response_time: 0.05,
             continuity_tolerance: 1e-6,
-            window: 8,
+            window: 32,
         }
     }
 }

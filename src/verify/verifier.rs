@@ -725,41 +725,76 @@ impl Verifier {
         // The longest braking time usually stops in time: check it with the
         // torques right away, which is then the final pass.
         let (full, stop) = self.stop_run(r, &mut data, &prefix, k_prefix, grid[last], want_all)?;
-        let in_time = match full.violation {
+        // torques failed first: does it stop in time at all? (t_fail: when
+        // the longest stop fails to stop in time)
+        let t_fail = match full.violation {
             None => {
                 head.merge(full);
                 return Ok(verdict(head, Some(grid[last]), Some(stop)));
             }
-            // torques failed first: does it stop in time at all?
-            Some((Reason::TorqueLimit, _)) => {
-                stops_in_time(grid[last], &mut data)?.0.violation.is_none()
-            }
-            Some(_) => false,
+            Some((Reason::TorqueLimit, _)) => stops_in_time(grid[last], &mut data)?
+                .0
+                .violation
+                .map(|(_, t)| t),
+            Some((_, t)) => Some(t),
         };
+        let in_time = t_fail.is_none();
         if in_time {
             // the longest stops in time but its torques exceed the limits;
             // shorter stops brake harder (Fig. 4): unsafe
             head.merge(full);
             return Ok(verdict(head, Some(grid[last]), Some(stop)));
         }
-        let (shortest, stop) = stops_in_time(grid[0], &mut data)?;
-        if shortest.violation.is_some() {
-            head.merge(shortest);
-            return Ok(verdict(head, Some(grid[0]), Some(stop)));
-        }
-        // invariant: grid[lo] stops in time, grid[hi] does not (the result is
-        // verified below whatever the search found, so monotonicity in the
-        // braking time is a heuristic for speed, not an assumption of soundness)
-        let (mut lo, mut hi) = (0, last);
-        while hi - lo > 1 {
-            let mid = (lo + hi) / 2;
-            if stops_in_time(grid[mid], &mut data)?.0.violation.is_none() {
-                lo = mid;
-            } else {
-                hi = mid;
+        // Search below the longest. A stop that fails at time t_f suggests the
+        // robot must be still before t_f, so the first probe is the longest
+        // braking time ending before it; after a success the search gallops
+        // upwards (+1, +2, +4 grid steps) and bisects once it has a failure
+        // above — the best braking time is usually the first guess or the
+        // next. (The
+        // search only picks the candidate; the chosen stop is verified in full
+        // below, so monotonicity in the braking time is a heuristic for speed,
+        // not an assumption of soundness.)
+        let t_s = prefix.total_duration();
+        let mut t_fail = t_fail.unwrap_or(f64::INFINITY);
+        let mut lo: Option<usize> = None;
+        let mut hi = last;
+        let mut failed: Option<(Run, Trajectory, f64)> = None;
+        let mut gallop = 1;
+        let mut bisecting = false;
+        loop {
+            let floor = lo.map_or(0, |l| l + 1);
+            if floor >= hi {
+                break;
+            }
+            let probe = match lo {
+                None => grid[..hi]
+                    .iter()
+                    .rposition(|&tb| t_s + tb < t_fail)
+                    .unwrap_or(0),
+                Some(l) if !bisecting => l + gallop,
+                Some(l) => (l + hi) / 2,
+            }
+            .clamp(floor, hi - 1);
+            let (run, stop) = stops_in_time(grid[probe], &mut data)?;
+            match run.violation {
+                None => {
+                    lo = Some(probe);
+                    gallop *= 2;
+                }
+                Some((_, t)) => {
+                    hi = probe;
+                    t_fail = t;
+                    failed = Some((run, stop, grid[probe]));
+                    bisecting = lo.is_some();
+                }
             }
         }
-        let chosen = lo;
+        let Some(chosen) = lo else {
+            // no braking time on the grid stops in time: report the shortest tried
+            let (run, stop, t_b) = failed.expect("a probe below the longest");
+            head.merge(run);
+            return Ok(verdict(head, Some(t_b), Some(stop)));
+        };
         let (tail, stop) =
             self.stop_run(r, &mut data, &prefix, k_prefix, grid[chosen], want_all)?;
         head.merge(tail);
