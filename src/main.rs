@@ -47,6 +47,109 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Verify the candidates of one request (the wire contract's JSON) and
+    /// print the response JSON.
+    Verify {
+        /// The request file (`-` for standard input).
+        #[arg(long)]
+        request: PathBuf,
+        /// Robot file (TOML); default: the built-in PUMA 560.
+        #[arg(long)]
+        robot: Option<PathBuf>,
+        /// Cell table file: loaded when present, else built and saved there;
+        /// without it the table is built in memory (progress on stderr).
+        #[arg(long)]
+        table: Option<PathBuf>,
+        /// Grid of the table when it has to be built (see `precompute`).
+        #[arg(long, default_value = "default")]
+        grid: String,
+        /// Torque engine: the cell table, interval RNEA over the box, or both
+        /// intersected.
+        #[arg(long, value_enum, default_value_t = Engine::Table)]
+        engine: Engine,
+        /// Pretty-print the response.
+        #[arg(long)]
+        pretty: bool,
+    },
+}
+
+/// The torque engines of `verify`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+enum Engine {
+    Table,
+    Direct,
+    Intersection,
+}
+
+/// Loads the cell table at `path`, or builds it (and saves it to `path` when given).
+fn open_table(
+    model: &RobotModel,
+    path: Option<&PathBuf>,
+    grid: &str,
+) -> Result<reachguard::cells::CellTable, String> {
+    use reachguard::cells::{CellTable, GridSpec};
+    if let Some(p) = path.filter(|p| p.exists()) {
+        return CellTable::load(p, model).map_err(|e| format!("--table: {e}"));
+    }
+    let spec = GridSpec::parse(grid, model).map_err(|e| format!("--grid: {e}"))?;
+    eprintln!(
+        "building the cell table: {} cells over {spec}",
+        spec.total_cells()
+    );
+    let start = std::time::Instant::now();
+    let table = CellTable::build(model, &spec, |_, _| {}).map_err(|e| e.to_string())?;
+    eprintln!("built in {:.2} s", start.elapsed().as_secs_f64());
+    if let Some(p) = path {
+        table.save(p).map_err(|e| format!("--table: {e}"))?;
+        eprintln!("saved to {}", p.display());
+    }
+    Ok(table)
+}
+
+/// `reachguard verify`: one request in, the response out.
+fn verify(
+    request: &PathBuf,
+    robot: Option<&PathBuf>,
+    table: Option<&PathBuf>,
+    grid: &str,
+    engine: Engine,
+    pretty: bool,
+) -> Result<String, String> {
+    use reachguard::cells::TorqueEngine;
+    use reachguard::verify::{Verifier, VerifierConfig, VerifyError, parse_request};
+    use std::io::Read;
+    use std::sync::Arc;
+    let bytes = if request.as_os_str() == "-" {
+        let mut b = Vec::new();
+        std::io::stdin()
+            .read_to_end(&mut b)
+            .map_err(|e| format!("--request: {e}"))?;
+        b
+    } else {
+        std::fs::read(request).map_err(|e| format!("--request {}: {e}", request.display()))?
+    };
+    let req = parse_request(&bytes).map_err(|e| format!("request: {e}"))?;
+    let model = Arc::new(load_robot(robot)?);
+    let table = Arc::new(open_table(&model, table, grid)?);
+    let w = reachguard::cells::w_bound(&table, &model).map_err(|e| e.to_string())?;
+    let engine = match engine {
+        Engine::Table => TorqueEngine::table(table, &model),
+        Engine::Direct => Ok(TorqueEngine::Direct),
+        Engine::Intersection => TorqueEngine::intersection(table, &model),
+    }
+    .map_err(|e| e.to_string())?;
+    let verifier =
+        Verifier::new(model, &w, engine, VerifierConfig::default()).map_err(|e| e.to_string())?;
+    let resp = verifier.verify(&req).map_err(|e| match e {
+        VerifyError::Invalid(v) => format!("request: {v}"),
+        other => other.to_string(),
+    })?;
+    if pretty {
+        serde_json::to_string_pretty(&resp)
+    } else {
+        serde_json::to_string(&resp)
+    }
+    .map_err(|e| e.to_string())
 }
 
 /// Parses a comma-separated list of numbers given for `flag`.
@@ -124,6 +227,21 @@ fn main() -> ExitCode {
             dynamics(q, qd.as_deref(), qdd.as_deref(), robot.as_ref())
         }
         Command::Precompute { robot, grid, out } => precompute(robot.as_ref(), grid, out),
+        Command::Verify {
+            request,
+            robot,
+            table,
+            grid,
+            engine,
+            pretty,
+        } => verify(
+            request,
+            robot.as_ref(),
+            table.as_ref(),
+            grid,
+            *engine,
+            *pretty,
+        ),
     };
     match result {
         Ok(out) => {

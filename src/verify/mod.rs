@@ -20,5 +20,5 @@ pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};
 pub use wire::{
     CandidateIn, HumanIn, LightCurtainIn, LinkSetOut, OptionsIn, Reason, SetOut, StateIn,
-    TorqueBoundsOut, UncertaintyIn, Verdict, VerifyRequest, VerifyResponse,
+    TorqueBoundsOut, UncertaintyIn, Verdict, VerifyRequest, VerifyResponse, parse_request,
 };

@@ -215,3 +215,14 @@ pub struct VerifyResponse {
     /// Computation time, µs.
     pub compute_us: u64,
 }
+
+/// Parses a verify request from JSON, naming the offending field on error
+/// (`candidates[1].trajectory.pieces[0].duration: invalid type: ...`).
+pub fn parse_request(json: &[u8]) -> Result<VerifyRequest, super::ValidationError> {
+    let de = &mut serde_json::Deserializer::from_slice(json);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let field = if path == "." { String::new() } else { path };
+        super::ValidationError::new(field, e.into_inner().to_string())
+    })
+}
