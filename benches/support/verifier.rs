@@ -1,13 +1,24 @@
 // The verifier as the service builds it, for the benchmarks (included with
-// `include!`): `W` and torques from the `paper`-grid cell table, built once.
+// `include!`): `W` and torques from a cell table built once before timing.
+// BENCH_GRID = paper (default) | default | <spec>; BENCH_ENGINE = table
+// (default) | direct | intersection.
 #[allow(dead_code)]
 pub fn verifier(
     model: std::sync::Arc<reachguard::robot::RobotModel>,
     config: reachguard::verify::VerifierConfig,
 ) -> reachguard::verify::Verifier {
-    use reachguard::cells::{CellTable, GridSpec, JointDependence};
-    let spec = GridSpec::paper(&JointDependence::analyse(&model));
-    let table = CellTable::build(&model, &spec, |_, _| {}).expect("the paper grid builds");
-    reachguard::verify::Verifier::with_table(model, std::sync::Arc::new(table), false, config)
-        .expect("a valid verifier")
+    use reachguard::cells::{CellTable, GridSpec, JointDependence, TorqueEngine, w_bound};
+    let spec = match std::env::var("BENCH_GRID") {
+        Ok(g) => GridSpec::parse(&g, &model).expect("a grid spec"),
+        Err(_) => GridSpec::paper(&JointDependence::analyse(&model)),
+    };
+    let table = std::sync::Arc::new(CellTable::build(&model, &spec, |_, _| {}).expect("the grid builds"));
+    let w = w_bound(&table, &model).expect("the table fits");
+    let engine = match std::env::var("BENCH_ENGINE").as_deref() {
+        Ok("direct") => TorqueEngine::Direct,
+        Ok("intersection") => TorqueEngine::intersection(table, &model).unwrap(),
+        _ => TorqueEngine::table(table, &model).unwrap(),
+    };
+    println!("bench verifier: grid {spec}, engine {}", engine.name());
+    reachguard::verify::Verifier::new(model, &w, engine, config).expect("a valid verifier")
 }
