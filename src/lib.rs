@@ -14,14 +14,19 @@
 //!   and their image in Cartesian space;
 //! * [`human`] — reachable sets of the human (light curtains);
 //! * [`verify`] — the verifier: Def. 3 for every candidate with its stop.
+//!
+//! The service around it: [`service`] (gRPC and REST adapters) and
+//! [`config`] (the service configuration).
 #![warn(missing_docs)]
 
 pub mod cells;
+pub mod config;
 pub mod human;
 pub mod interval;
 pub mod reach;
 pub mod robot;
 pub mod scalar;
+pub mod service;
 pub mod trajectory;
 pub mod verify;
 pub mod zonotope;

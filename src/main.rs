@@ -17,6 +17,32 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Serve gRPC and REST (one port by default, 127.0.0.1:50051) with the
+    /// built-in PUMA 560 and the default configuration; loads the cell table
+    /// from `table.path` or builds and saves it there first. Every setting:
+    /// the config file, `REACHGUARD_*` environment variables, `--set`.
+    Serve {
+        /// Configuration file (TOML; see config/reachguard.toml). Default:
+        /// `$REACHGUARD_CONFIG`, else the built-in defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Override any key: `--set server.deadline_ms=50` (repeatable; wins
+        /// over the file and the environment).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Shorthand for `--set server.listen=ADDR`.
+        #[arg(long)]
+        listen: Option<String>,
+        /// Shorthand for `--set table.path=FILE`.
+        #[arg(long)]
+        table: Option<String>,
+        /// Shorthand for `--set robot.file=FILE`.
+        #[arg(long)]
+        robot: Option<String>,
+        /// Print the effective configuration as TOML and exit.
+        #[arg(long)]
+        print_config: bool,
+    },
     /// Print inertia matrix, gravity torque, RNEA torque and link frames at one
     /// state, as one JSON object (SI units).
     Dynamics {
@@ -220,9 +246,116 @@ fn precompute(robot: Option<&PathBuf>, grid: &str, out: &PathBuf) -> Result<Stri
     ))
 }
 
+/// `reachguard serve`: configuration, tracing, listeners, then the service
+/// until SIGTERM or Ctrl-C.
+fn serve(
+    config: Option<&PathBuf>,
+    set: &[String],
+    shorthands: [(&str, Option<&String>); 3],
+    print_config: bool,
+) -> Result<String, String> {
+    use reachguard::config::{LogFormat, ServiceConfig, parse_override};
+    let mut overrides = Vec::new();
+    for (key, v) in shorthands {
+        if let Some(v) = v {
+            overrides.push((key.to_string(), v.clone()));
+        }
+    }
+    for s in set {
+        overrides.push(parse_override(s).map_err(|e| format!("--set {e}"))?);
+    }
+    let file = config
+        .cloned()
+        .or_else(|| std::env::var_os("REACHGUARD_CONFIG").map(PathBuf::from));
+    let cfg = ServiceConfig::load(file.as_deref(), std::env::vars(), &overrides)
+        .map_err(|e| format!("configuration: {e}"))?;
+    if print_config {
+        return Ok(cfg.to_toml_string());
+    }
+    let filter = tracing_subscriber::EnvFilter::try_from_env("REACHGUARD_LOG")
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let builder = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr);
+    match cfg.server.log_format {
+        LogFormat::Json => builder.json().init(),
+        LogFormat::Text => builder.init(),
+    }
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .thread_name("reachguard-io")
+        .build()
+        .map_err(|e| format!("cannot start the runtime: {e}"))?;
+    runtime.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(cfg.server.listen)
+            .await
+            .map_err(|e| format!("server.listen: cannot bind {}: {e}", cfg.server.listen))?;
+        let rest = match cfg.server.rest_listen {
+            Some(addr) => Some(
+                tokio::net::TcpListener::bind(addr)
+                    .await
+                    .map_err(|e| format!("server.rest_listen: cannot bind {addr}: {e}"))?,
+            ),
+            None => None,
+        };
+        tracing::info!(
+            listen = %cfg.server.listen,
+            rest_listen = ?cfg.server.rest_listen,
+            tls = cfg.tls.enabled(),
+            mutual_tls = cfg.tls.mutual(),
+            "reachguard {} serving",
+            env!("CARGO_PKG_VERSION")
+        );
+        reachguard::service::Server::new(cfg)
+            .run(listener, rest, shutdown_signal())
+            .await
+            .map_err(|e| e.to_string())
+    })?;
+    Ok(String::new())
+}
+
+/// Completes on SIGTERM or Ctrl-C.
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => tracing::info!("Ctrl-C: shutting down"),
+        _ = term => tracing::info!("SIGTERM: shutting down"),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Serve {
+            config,
+            set,
+            listen,
+            table,
+            robot,
+            print_config,
+        } => serve(
+            config.as_ref(),
+            set,
+            [
+                ("server.listen", listen.as_ref()),
+                ("table.path", table.as_ref()),
+                ("robot.file", robot.as_ref()),
+            ],
+            *print_config,
+        ),
         Command::Dynamics { q, qd, qdd, robot } => {
             dynamics(q, qd.as_deref(), qdd.as_deref(), robot.as_ref())
         }
@@ -244,6 +377,7 @@ fn main() -> ExitCode {
         ),
     };
     match result {
+        Ok(out) if out.is_empty() => ExitCode::SUCCESS,
         Ok(out) => {
             println!("{out}");
             ExitCode::SUCCESS

@@ -30,6 +30,19 @@ pub struct CellEnclosure {
     pub cells: usize,
 }
 
+/// Where a configuration lies in the table ([`CellTable::locate`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CellLocation {
+    /// Row-major cell index (over the gridded joints, the last fastest).
+    pub index: usize,
+    /// Index along each gridded joint.
+    pub per_joint: Vec<usize>,
+    /// The gridded joints (0-based).
+    pub gridded_joints: Vec<usize>,
+    /// The cell's build box, rad (ungridded joints: the point evaluated).
+    pub cell_box: Vec<Interval>,
+}
+
 /// The inclusive index ranges, per gridded joint, of the cells a box touches.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct CellRanges {
@@ -195,6 +208,26 @@ impl CellTable {
                 *a = load(c, e);
             }
             self.unpack(&acc, 1)
+        })
+    }
+
+    /// The cell that holds configuration `q` (rad, one value per joint): its
+    /// index, its index along each gridded joint and its build box.
+    /// [`CellError::OutOfGrid`] outside the joint limits. On a cell edge the
+    /// lower cell is named.
+    pub fn locate(&self, q: &[f64]) -> Result<CellLocation, CellError> {
+        let point: Vec<Interval> = q.iter().map(|&x| Interval::point(x)).collect();
+        let r = self.ranges(&point)?;
+        let index = r
+            .first
+            .iter()
+            .zip(&self.grid.dims)
+            .fold(0usize, |acc, (&i, &d)| acc * d + i);
+        Ok(CellLocation {
+            index,
+            per_joint: r.first.clone(),
+            gridded_joints: self.grid.gridded.clone(),
+            cell_box: self.grid.cell_box(index),
         })
     }
 

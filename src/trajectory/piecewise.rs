@@ -41,6 +41,7 @@ const OVERFLOW_BOUND: f64 = 1e290;
 /// One piece: `duration` (s) and one polynomial row per joint, coefficients in
 /// ascending powers of the local time (`coeffs[j][k]` in rad/s^k).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Piece {
     /// Duration of the piece (s), finite and > 0 when valid.
     pub duration: f64,
@@ -225,6 +226,7 @@ impl Default for ContinuityTolerance {
 /// A piecewise-polynomial trajectory of all joints; global time `t` (s) starts
 /// at 0 at the beginning of the first piece.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Trajectory {
     /// The pieces, in time order.
     pub pieces: Vec<Piece>,

@@ -2,9 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The braking-time grid of the stop search (paper Fig. 4).
+/// The braking-time grid of the stop search (paper Fig. 4); every field has
+/// a default, so a configuration may set only some of them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct BrakingConfig {
     /// Shortest braking time tried, s.
     pub t_min: f64,
@@ -12,6 +13,17 @@ pub struct BrakingConfig {
     pub t_max: f64,
     /// Grid step, s.
     pub step: f64,
+}
+
+impl Default for BrakingConfig {
+    /// 0.02 s to 0.5 s in steps of 0.02 s.
+    fn default() -> Self {
+        BrakingConfig {
+            t_min: 0.02,
+            t_max: 0.5,
+            step: 0.02,
+        }
+    }
 }
 
 /// Verifier settings.
@@ -47,11 +59,7 @@ impl Default for VerifierConfig {
         VerifierConfig {
             time_step: 0.004,
             max_horizon: 4.0,
-            braking: BrakingConfig {
-                t_min: 0.02,
-                t_max: 0.5,
-                step: 0.02,
-            },
+            braking: BrakingConfig::default(),
             stationary_speed: 0.05,
             max_candidates: 16,
             max_pieces: 1000,

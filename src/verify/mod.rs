@@ -18,6 +18,7 @@ pub use config::{BrakingConfig, VerifierConfig};
 pub use disturbance::rotor_disturbance_bound;
 pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};
+pub(crate) use wire::error_field;
 pub use wire::{
     CandidateIn, HumanIn, LightCurtainIn, LinkSetOut, OptionsIn, Reason, SetOut, StateIn,
     TorqueBoundsOut, UncertaintyIn, Verdict, VerifyRequest, VerifyResponse, parse_request,

@@ -40,6 +40,13 @@ pub enum VerifyError {
     /// The request breaks the contract.
     #[error(transparent)]
     Invalid(#[from] ValidationError),
+    /// The deadline passed before every verdict was computed (no partial
+    /// verdict is returned).
+    #[error("deadline exceeded after {elapsed_us} µs")]
+    DeadlineExceeded {
+        /// Time spent when the computation gave up, µs.
+        elapsed_us: u64,
+    },
     /// Something the verifier could not compute (never a partial verdict).
     #[error("internal error: {0}")]
     Internal(String),
@@ -151,6 +158,21 @@ struct Request {
     /// Error bounds per chunk of [`ERROR_CHUNK`] intervals (`[chunk][joint][i]`),
     /// computed once on first use.
     errors: Vec<OnceLock<Vec<Vec<ErrorInterval>>>>,
+    /// When the computation gives up.
+    deadline: Option<Instant>,
+    started: Instant,
+}
+
+impl Request {
+    /// Fails once the deadline has passed (checked once per span).
+    fn check_deadline(&self) -> Result<(), VerifyError> {
+        match self.deadline {
+            Some(d) if Instant::now() >= d => Err(VerifyError::DeadlineExceeded {
+                elapsed_us: self.started.elapsed().as_micros() as u64,
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// What a span check needs besides the span.
@@ -260,6 +282,18 @@ impl Verifier {
 
     /// Verifies every candidate of `req`.
     pub fn verify(&self, req: &VerifyRequest) -> Result<VerifyResponse, VerifyError> {
+        self.verify_until(req, None)
+    }
+
+    /// Verifies every candidate of `req`, giving up with
+    /// [`VerifyError::DeadlineExceeded`] once `deadline` has passed (checked
+    /// between spans of intervals, so the overrun is a span's work, tens of
+    /// µs). Never returns a partial verdict.
+    pub fn verify_until(
+        &self,
+        req: &VerifyRequest,
+        deadline: Option<Instant>,
+    ) -> Result<VerifyResponse, VerifyError> {
         let started = Instant::now();
         let v = validate(req, &self.model, &self.config)?;
         let n = self.model.dof();
@@ -284,7 +318,10 @@ impl Verifier {
                 .collect(),
             v,
             init,
+            deadline,
+            started,
         };
+        request.check_deadline()?;
         let verdicts = request
             .v
             .candidates
@@ -349,6 +386,7 @@ impl Verifier {
         count: usize,
         want: Want,
     ) -> Result<IntervalOutcome, VerifyError> {
+        r.check_deadline()?;
         let n = self.model.dof();
         let (t0, _) = self.interval_times(k);
         let (_, t1) = self.interval_times(k + count - 1);

@@ -222,7 +222,22 @@ pub fn parse_request(json: &[u8]) -> Result<VerifyRequest, super::ValidationErro
     let de = &mut serde_json::Deserializer::from_slice(json);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        let field = if path == "." { String::new() } else { path };
-        super::ValidationError::new(field, e.into_inner().to_string())
+        let message = e.into_inner().to_string();
+        super::ValidationError::new(error_field(&path, &message), message)
     })
+}
+
+/// The field a serde error is about: its path, extended by the key for a
+/// missing or unknown field (serde reports those at the enclosing object).
+pub(crate) fn error_field(path: &str, message: &str) -> String {
+    let path = if path == "." { "" } else { path };
+    let key = ["missing field `", "unknown field `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p))
+        .and_then(|rest| rest.split('`').next());
+    match key {
+        Some(k) if path.is_empty() => k.to_string(),
+        Some(k) => format!("{path}.{k}"),
+        None => path.to_string(),
+    }
 }

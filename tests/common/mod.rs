@@ -4,6 +4,7 @@
 
 pub mod plant;
 pub mod scenario;
+pub mod service;
 
 use reachguard::robot::RobotModel;
 

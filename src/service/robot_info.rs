@@ -1,0 +1,193 @@
+//! What the service tells a client about its robot and its verifier
+//! (`GET /v1/robot`, gRPC `GetRobot`): the model's name and hash, the limits
+//! per joint, the controller, the default state uncertainty, the disturbance
+//! bound `W`, the verifier settings that shape a request, and the cell table.
+
+use serde::{Deserialize, Serialize};
+
+use crate::robot::{ControlLaw, RobotModel};
+use crate::verify::{BrakingConfig, VerifierConfig};
+
+/// Limits of one joint.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JointInfo {
+    /// Name of the link the joint moves.
+    pub name: String,
+    /// Lowest joint position, rad.
+    pub q_min: f64,
+    /// Highest joint position, rad.
+    pub q_max: f64,
+    /// Largest joint speed `|q̇|`, rad/s.
+    pub qd_max: f64,
+    /// Largest joint torque `|τ|`, N·m.
+    pub tau_max: f64,
+}
+
+/// The computed-torque controller (diagonal gains, one value per joint).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerInfo {
+    /// The control law (`"pd"` or `"pid"`).
+    pub law: ControlLaw,
+    /// Position gains `Kp`, 1/s².
+    pub kp: Vec<f64>,
+    /// Velocity gains `Kv`, 1/s.
+    pub kv: Vec<f64>,
+    /// Integral gains `Ki`, 1/s³ (zeros for PD).
+    pub ki: Vec<f64>,
+    /// Model error `τ_ME` per joint, N·m.
+    pub model_error: Vec<f64>,
+}
+
+/// Default half-widths of the measurement error of a request's state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UncertaintyInfo {
+    /// Joint positions, rad.
+    pub q: Vec<f64>,
+    /// Joint velocities, rad/s.
+    pub qd: Vec<f64>,
+}
+
+/// The verifier settings that matter to a client.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct VerifierInfo {
+    /// Time step of the reachable sets (the minor cycle), s.
+    pub time_step: f64,
+    /// Longest horizon checked after `t_k`, s.
+    pub max_horizon: f64,
+    /// The braking-time grid (`t_min`, `t_max`, `step`, s).
+    pub braking: BrakingConfig,
+    /// Joint speed below which the robot counts as stationary, rad/s.
+    pub stationary_speed: f64,
+    /// Most candidates per request.
+    pub max_candidates: usize,
+    /// Most pieces per trajectory.
+    pub max_pieces: usize,
+    /// Human speed used when a request gives none, m/s.
+    pub default_v_max: f64,
+    /// Curtain response time used when a request gives none, s.
+    pub default_response_time: f64,
+}
+
+impl From<&VerifierConfig> for VerifierInfo {
+    fn from(c: &VerifierConfig) -> Self {
+        VerifierInfo {
+            time_step: c.time_step,
+            max_horizon: c.max_horizon,
+            braking: c.braking.clone(),
+            stationary_speed: c.stationary_speed,
+            max_candidates: c.max_candidates,
+            max_pieces: c.max_pieces,
+            default_v_max: c.default_v_max,
+            default_response_time: c.default_response_time,
+        }
+    }
+}
+
+/// The cell table behind the verifier's torque bounds and `W`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TableSummary {
+    /// The grid specification (its display form).
+    pub grid: String,
+    /// Number of cells.
+    pub cells: usize,
+    /// Memory the table occupies, bytes.
+    pub memory_bytes: usize,
+    /// The torque engine (`"table"`, `"direct"` or `"intersection"`).
+    pub engine: String,
+    /// `"loaded"` (from a file) or `"built"` (at start-up).
+    pub source: String,
+    /// Time taken to build the table, s (`None` when loaded).
+    pub build_seconds: Option<f64>,
+    /// The file the table was loaded from or saved to.
+    pub path: Option<String>,
+}
+
+/// The robot and the verifier, as `GET /v1/robot` and gRPC `GetRobot` return them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotInfo {
+    /// Human-readable robot name.
+    pub name: String,
+    /// Number of joints.
+    pub dof: usize,
+    /// FNV-1a 64 hash of the robot file ([`RobotModel::source_hash`]), as
+    /// `0x` and 16 lower-case hex digits.
+    pub robot_hash: String,
+    /// Limits per joint, base to tip.
+    pub joints: Vec<JointInfo>,
+    /// The controller.
+    pub controller: ControllerInfo,
+    /// Default state uncertainty (half-widths).
+    pub state_uncertainty: UncertaintyInfo,
+    /// The disturbance bound `W` per joint (`|H⁻¹ τ_ME| ≤ W`), rad/s².
+    pub disturbance: Vec<f64>,
+    /// The verifier settings.
+    pub verifier: VerifierInfo,
+    /// The cell table (`None` without one).
+    pub table: Option<TableSummary>,
+}
+
+impl RobotInfo {
+    /// The summary of `model` verified under `config` with the disturbance
+    /// bound `disturbance` (rad/s² per joint) and the cell table `table`.
+    pub fn new(
+        model: &RobotModel,
+        config: &VerifierConfig,
+        disturbance: &[f64],
+        table: Option<TableSummary>,
+    ) -> RobotInfo {
+        let c = &model.controller;
+        RobotInfo {
+            name: model.name.clone(),
+            dof: model.dof(),
+            robot_hash: format!("{:#018x}", model.source_hash),
+            joints: model
+                .links
+                .iter()
+                .map(|l| JointInfo {
+                    name: l.name.clone(),
+                    q_min: l.limits.q_min,
+                    q_max: l.limits.q_max,
+                    qd_max: l.limits.qd_max,
+                    tau_max: l.limits.tau_max,
+                })
+                .collect(),
+            controller: ControllerInfo {
+                law: c.law,
+                kp: c.kp.clone(),
+                kv: c.kv.clone(),
+                ki: c.ki.clone(),
+                model_error: c.model_error.clone(),
+            },
+            state_uncertainty: UncertaintyInfo {
+                q: model.state_uncertainty.q.clone(),
+                qd: model.state_uncertainty.qd.clone(),
+            },
+            disturbance: disturbance.to_vec(),
+            verifier: VerifierInfo::from(config),
+            table,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn puma_summary_serializes() {
+        let model = RobotModel::puma560();
+        let config = VerifierConfig::default();
+        let w = vec![1.0; model.dof()];
+        let info = RobotInfo::new(&model, &config, &w, None);
+        assert_eq!(info.dof, 6);
+        assert_eq!(info.joints.len(), 6);
+        assert_eq!(info.robot_hash.len(), 18);
+        assert!(info.robot_hash.starts_with("0x"));
+        let json = serde_json::to_value(&info).unwrap();
+        assert!(json["controller"]["law"] == "pd" || json["controller"]["law"] == "pid");
+        assert_eq!(json["verifier"]["braking"]["t_max"], 0.5);
+        assert!(json["table"].is_null());
+        let back: RobotInfo = serde_json::from_value(json).unwrap();
+        assert_eq!(back, info);
+    }
+}

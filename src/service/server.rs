@@ -1,0 +1,292 @@
+//! Starting and stopping the service: `Server::new(config).run(listener,
+//! rest_listener, shutdown)`. The binary binds and passes the listeners in;
+//! tests bind `127.0.0.1:0` the same way.
+//!
+//! Start-up: the robot is loaded, the listeners serve at once (`/healthz`
+//! answers, `/readyz` and `grpc.health.v1` say "not serving"), and the cell
+//! table is loaded — or built and saved — on the compute pool, progress
+//! logged. Once it is ready the verifier is built and the service reports
+//! ready. A table that cannot be loaded or built stops the service with the
+//! key named. Shutdown (the `shutdown` future: SIGTERM or Ctrl-C in the
+//! binary) stops accepting, lets in-flight requests finish, ends open
+//! streams after their current response, and waits at most
+//! [`SHUTDOWN_GRACE`].
+
+use std::future::Future;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use tokio::net::TcpListener;
+use tokio::sync::watch;
+use tonic::service::Routes;
+use tonic::transport::server::TcpIncoming;
+use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
+use tower_http::trace::TraceLayer;
+
+use super::grpc::GrpcVerifier;
+use super::proto::v1::verifier_server::VerifierServer;
+use super::state::{AppState, load_or_build_table, summary};
+use super::{metrics, rest, tls};
+use crate::cells::CellTable;
+use crate::config::ServiceConfig;
+use crate::robot::RobotModel;
+
+/// Longest wait for in-flight requests and streams at shutdown.
+pub const SHUTDOWN_GRACE: Duration = Duration::from_secs(10);
+
+/// Why the service stopped with an error.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// A setting is unusable (the key is named).
+    #[error("{0}")]
+    Config(String),
+    /// The cell table could not be loaded or built.
+    #[error("{0}")]
+    Table(String),
+    /// The transport failed.
+    #[error("transport: {0}")]
+    Transport(String),
+}
+
+/// A configured service, not yet running.
+pub struct Server {
+    config: ServiceConfig,
+    model: Option<Arc<RobotModel>>,
+    table: Option<Arc<CellTable>>,
+}
+
+impl Server {
+    /// A service with `config` (robot and table from the config).
+    pub fn new(config: ServiceConfig) -> Server {
+        Server {
+            config,
+            model: None,
+            table: None,
+        }
+    }
+
+    /// Uses this robot instead of `robot.file`.
+    pub fn with_model(mut self, model: Arc<RobotModel>) -> Server {
+        self.model = Some(model);
+        self
+    }
+
+    /// Uses this cell table instead of loading or building one (it must fit
+    /// the robot).
+    pub fn with_table(mut self, table: Arc<CellTable>) -> Server {
+        self.table = Some(table);
+        self
+    }
+
+    /// Serves on `listener` (gRPC and REST together, or gRPC only when
+    /// `rest_listener` is given, which then serves REST) until `shutdown`
+    /// completes.
+    pub async fn run(
+        self,
+        listener: TcpListener,
+        rest_listener: Option<TcpListener>,
+        shutdown: impl Future<Output = ()> + Send + 'static,
+    ) -> Result<(), ServeError> {
+        let model = match self.model {
+            Some(m) => m,
+            None => Arc::new(load_robot(&self.config)?),
+        };
+        let tls = tls::server_tls(&self.config.tls).map_err(ServeError::Config)?;
+        let state = Arc::new(
+            AppState::new(self.config, model)
+                .map_err(|e| ServeError::Config(format!("server.worker_threads: {e}")))?,
+        );
+        metrics::handle();
+        metrics::gauge_table_ready(0.0);
+        let upkeep = tokio::spawn(metrics::upkeep_forever());
+
+        let (health, health_service) = tonic_health::server::health_reporter();
+        health
+            .set_not_serving::<VerifierServer<GrpcVerifier>>()
+            .await;
+        let (stop_tx, stop_rx) = watch::channel(false);
+        let (fatal_tx, mut fatal_rx) = tokio::sync::mpsc::channel::<String>(1);
+
+        // load or build the table off the async threads, then become ready
+        let loader = {
+            let state = state.clone();
+            let health = health.clone();
+            let table = self.table;
+            tokio::spawn(async move {
+                let st = state.clone();
+                let loaded = tokio::task::spawn_blocking(move || -> Result<(), String> {
+                    let started = Instant::now();
+                    let (table, summary) = match table {
+                        Some(t) => {
+                            t.check_model(&st.model)
+                                .map_err(|e| format!("table: {e}"))?;
+                            let s = summary(&t, "provided", 0.0, None);
+                            (t, s)
+                        }
+                        None => {
+                            let cfg = &st.config.table;
+                            let (t, s) = st.pool.install(|| {
+                                let path = (!cfg.path.as_os_str().is_empty())
+                                    .then_some(cfg.path.as_path());
+                                load_or_build_table(&st.model, path, &cfg.grid, &st.progress)
+                            })?;
+                            (Arc::new(t), s)
+                        }
+                    };
+                    metrics::gauge_table_build(started.elapsed().as_secs_f64());
+                    st.set_ready(table, summary)
+                })
+                .await
+                .unwrap_or_else(|e| Err(format!("table: the loader failed: {e}")));
+                match loaded {
+                    Ok(()) => {
+                        health.set_serving::<VerifierServer<GrpcVerifier>>().await;
+                        tracing::info!("ready");
+                    }
+                    Err(e) => {
+                        tracing::error!(error = %e, "cannot load the cell table; stopping");
+                        if let Ok(mut slot) = state.load_error.lock() {
+                            *slot = Some(e.clone());
+                        }
+                        let _ = fatal_tx.send(e).await;
+                    }
+                }
+            })
+        };
+
+        let limit = state.config.server.max_request_bytes;
+        let grpc = VerifierServer::new(GrpcVerifier::new(state.clone(), stop_rx.clone()))
+            .max_decoding_message_size(limit)
+            .max_encoding_message_size(64 << 20);
+        let reflection = tonic_reflection::server::Builder::configure()
+            .register_encoded_file_descriptor_set(super::proto::FILE_DESCRIPTOR_SET)
+            .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+            .build_v1()
+            .map_err(|e| ServeError::Config(format!("reflection: {e}")))?;
+        let grpc_routes = Routes::new(health_service)
+            .add_service(reflection)
+            .add_service(grpc);
+
+        let signal = || {
+            let mut stop = stop_rx.clone();
+            async move {
+                let _ = stop.wait_for(|s| *s).await;
+            }
+        };
+        let mut servers = Vec::new();
+        match rest_listener {
+            None => {
+                let app = grpc_routes
+                    .into_axum_router()
+                    .merge(rest::router(state.clone()))
+                    .fallback(rest::not_found);
+                servers.push(serve(app, listener, tls.clone(), signal()));
+            }
+            Some(rest_l) => {
+                let g = grpc_routes.into_axum_router().fallback(rest::not_found);
+                servers.push(serve(g, listener, tls.clone(), signal()));
+                let r = rest::router(state.clone()).fallback(rest::not_found);
+                servers.push(serve(r, rest_l, tls, signal()));
+            }
+        }
+        let mut servers = tokio::spawn(async move {
+            let results = futures_join_all(servers).await;
+            results.into_iter().collect::<Result<Vec<()>, ServeError>>()
+        });
+
+        tokio::pin!(shutdown);
+        let outcome = tokio::select! {
+            _ = &mut shutdown => Ok(()),
+            Some(e) = fatal_rx.recv() => Err(ServeError::Table(e)),
+            r = &mut servers => {
+                // a server ended by itself: a transport failure
+                loader.abort();
+                upkeep.abort();
+                r.map_err(|e| ServeError::Transport(e.to_string()))??;
+                return Err(ServeError::Transport("the server stopped".into()));
+            }
+        };
+        tracing::info!("shutting down: finishing in-flight requests");
+        let _ = stop_tx.send(true);
+        health
+            .set_not_serving::<VerifierServer<GrpcVerifier>>()
+            .await;
+        match tokio::time::timeout(SHUTDOWN_GRACE, &mut servers).await {
+            Ok(r) => {
+                r.map_err(|e| ServeError::Transport(e.to_string()))??;
+            }
+            Err(_) => {
+                tracing::warn!("shutdown grace period over; closing open connections");
+                servers.abort();
+            }
+        }
+        loader.abort();
+        upkeep.abort();
+        tracing::info!("stopped");
+        outcome
+    }
+}
+
+/// Runs every future as its own task and waits for all of them.
+async fn futures_join_all<F>(futs: Vec<F>) -> Vec<Result<(), ServeError>>
+where
+    F: Future<Output = Result<(), ServeError>> + Send + 'static,
+{
+    let handles: Vec<_> = futs.into_iter().map(tokio::spawn).collect();
+    let mut out = Vec::with_capacity(handles.len());
+    for h in handles {
+        out.push(
+            h.await
+                .unwrap_or_else(|e| Err(ServeError::Transport(e.to_string()))),
+        );
+    }
+    out
+}
+
+/// The robot of `robot.file`, or the built-in PUMA 560.
+fn load_robot(config: &ServiceConfig) -> Result<RobotModel, ServeError> {
+    match config.robot.file.as_deref() {
+        Some(p) => {
+            RobotModel::from_file(p).map_err(|e| ServeError::Config(format!("robot.file: {e}")))
+        }
+        None => Ok(RobotModel::puma560()),
+    }
+}
+
+/// Serves `app` on `listener` (HTTP/1.1 and HTTP/2, TLS when configured),
+/// with a request id (`x-request-id`, generated when absent) and a tracing
+/// span per request.
+fn serve(
+    app: axum::Router,
+    listener: TcpListener,
+    tls: Option<tonic::transport::ServerTlsConfig>,
+    signal: impl Future<Output = ()> + Send + 'static,
+) -> impl Future<Output = Result<(), ServeError>> + Send {
+    let app = app
+        .layer(PropagateRequestIdLayer::x_request_id())
+        .layer(TraceLayer::new_for_http().make_span_with(
+            |req: &axum::http::Request<axum::body::Body>| {
+                let id = req
+                    .headers()
+                    .get("x-request-id")
+                    .and_then(|v| v.to_str().ok())
+                    .unwrap_or("-");
+                tracing::info_span!("request", id = %id, method = %req.method(), path = %req.uri().path())
+            },
+        ))
+        .layer(SetRequestIdLayer::x_request_id(MakeRequestUuid));
+    async move {
+        let mut builder = tonic::transport::Server::builder().accept_http1(true);
+        if let Some(tls) = tls {
+            builder = builder
+                .tls_config(tls)
+                .map_err(|e| ServeError::Config(format!("tls: {e}")))?;
+        }
+        let incoming = TcpIncoming::from(listener).with_nodelay(Some(true));
+        builder
+            .add_routes(Routes::from(app))
+            .serve_with_incoming_shutdown(incoming, signal)
+            .await
+            .map_err(|e| ServeError::Transport(e.to_string()))
+    }
+}
