@@ -276,7 +276,8 @@ fn serve(
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
     let builder = tracing_subscriber::fmt()
         .with_env_filter(filter)
-        .with_writer(std::io::stderr);
+        .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()));
     match cfg.server.log_format {
         LogFormat::Json => builder.json().init(),
         LogFormat::Text => builder.init(),

@@ -112,3 +112,21 @@ pub async fn wait_ready(s: &TestServer) {
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
 }
+
+/// Starts the service with `config` (no injected table: its own
+/// `table.path`/`table.grid`; REST and gRPC on one port) and returns at once,
+/// without waiting until it is ready.
+pub async fn start_unready(config: ServiceConfig) -> TestServer {
+    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (tx, rx) = oneshot::channel::<()>();
+    let handle = tokio::spawn(Server::new(config).run(listener, None, async {
+        let _ = rx.await;
+    }));
+    TestServer {
+        addr,
+        rest_addr: addr,
+        stop: Some(tx),
+        handle: Some(handle),
+    }
+}
