@@ -12,6 +12,7 @@ use reachguard::scalar::Dual;
 fn bench_dynamics(c: &mut Criterion) {
     let model = RobotModel::puma560();
     let n = model.dof();
+    #[allow(clippy::approx_constant)] // the paper's configuration, not π
     let q = [0.1, 0.78, -3.14, 0.2, 0.78, 0.3];
     let qd = [0.5, -0.4, 0.3, 1.0, -0.8, 0.6];
     let qdd = [1.0, 2.0, -1.5, 0.5, 3.0, -2.0];

@@ -419,9 +419,7 @@ async fn beyond_the_concurrency_limit_requests_get_503_and_resource_exhausted() 
     });
     let results = futures_join(calls.collect()).await;
     assert!(
-        results
-            .iter()
-            .any(|r| *r == Err(tonic::Code::ResourceExhausted)),
+        results.contains(&Err(tonic::Code::ResourceExhausted)),
         "{results:?}"
     );
     assert!(
@@ -472,6 +470,8 @@ async fn a_missed_deadline_is_504_and_deadline_exceeded_never_a_verdict() {
     client.verify(request_to_proto(&req)).await.unwrap();
 }
 
+// -3.14 is the example configuration, not an approximation of π
+#[allow(clippy::approx_constant)]
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_other_routes_answer_per_the_contract() {
     let s = start(config(&[])).await;
