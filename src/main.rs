@@ -287,7 +287,9 @@ fn serve(
         .thread_name("reachguard-io")
         .build()
         .map_err(|e| format!("cannot start the runtime: {e}"))?;
-    runtime.block_on(async move {
+    let mut server = reachguard::service::Server::new(cfg.clone());
+    server.check().map_err(|e| e.to_string())?;
+    let served = runtime.block_on(async move {
         let listener = tokio::net::TcpListener::bind(cfg.server.listen)
             .await
             .map_err(|e| format!("server.listen: cannot bind {}: {e}", cfg.server.listen))?;
@@ -307,11 +309,15 @@ fn serve(
             "reachguard {} serving",
             env!("CARGO_PKG_VERSION")
         );
-        reachguard::service::Server::new(cfg)
+        server
             .run(listener, rest, shutdown_signal())
             .await
             .map_err(|e| e.to_string())
-    })?;
+    });
+    // a table build still running (stopped during start-up) must not hold
+    // the exit: it saves atomically, so abandoning it loses nothing
+    runtime.shutdown_background();
+    served?;
     Ok(String::new())
 }
 

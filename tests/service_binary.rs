@@ -526,6 +526,7 @@ async fn refused(dir: &Path, args: &[&str], key: &str) -> String {
     all.extend_from_slice(args);
     let (st, _, err) = run_to_exit(dir, &all, &[]).await;
     assert!(!st.success(), "{args:?}: exit {st}");
+    assert_eq!(st.code(), Some(2), "{args:?}: {err}");
     assert!(err.contains(key), "{args:?}: expected {key} in:\n{err}");
     err
 }
@@ -642,4 +643,50 @@ async fn print_config_prints_the_effective_configuration_as_toml() {
     )
     .unwrap();
     assert_eq!(back.server.deadline_ms, 7);
+}
+
+/// SIGTERM while the table is being built exits promptly (the build is
+/// abandoned — it saves atomically — instead of holding the exit; a
+/// regression test: the runtime's drop used to wait for the build).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn sigterm_during_the_table_build_exits_promptly() {
+    let dir = TempDir::new("build-sigterm");
+    let table = dir.path("cells.rgcells");
+    // 129600 cells: about 10 s on two cores
+    let mut s = Served::spawn(
+        &dir.0,
+        &[
+            "--set",
+            "table.grid=q2=120,q3=120,q4=3,q5=3",
+            "--table",
+            table.to_str().unwrap(),
+        ],
+        &[],
+    );
+    let client = reqwest_client();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        let r = client.get(s.url("/readyz")).send().await;
+        if let Ok(r) = r {
+            let v: Value = r.json().await.unwrap();
+            if v["detail"]
+                .as_str()
+                .is_some_and(|d| d.starts_with("building"))
+            {
+                break;
+            }
+        }
+        assert!(Instant::now() < deadline, "{}", s.stderr());
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    s.sigterm();
+    let t = Instant::now();
+    let st = s.wait_exit(Duration::from_secs(120)).await;
+    let took = t.elapsed();
+    assert!(st.success(), "exit {st}");
+    assert!(
+        took < Duration::from_secs(3),
+        "exited {took:?} after SIGTERM; stderr:\n{}",
+        s.stderr()
+    );
 }

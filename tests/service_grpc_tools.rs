@@ -414,14 +414,11 @@ async fn while_the_table_builds_health_and_verify_say_not_ready() {
     s.stop().await.unwrap();
 }
 
-/// `src/service/server.rs` documents that while the table loads
-/// "`grpc.health.v1` say[s] 'not serving'", but only the `reachguard.v1.Verifier`
-/// entry is set: the overall-server entry `""` (what a probe such as
-/// `grpc_health_probe` or a Kubernetes gRPC probe checks by default) is
-/// SERVING from the first moment, because `tonic_health::server::
-/// health_reporter()` starts it at SERVING and the server never changes it.
+/// While the table loads the overall-server health entry `""` (what
+/// `grpc_health_probe` or a Kubernetes gRPC probe checks by default) says
+/// NOT_SERVING, like `/readyz`, then SERVING (a regression test: tonic's
+/// reporter starts `""` at SERVING).
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-#[ignore = "known bug in src/service/server.rs: the overall health \"\" is SERVING while the table loads"]
 async fn overall_health_is_not_serving_while_the_table_builds() {
     let table = TempTable::new();
     let cfg = config(&[

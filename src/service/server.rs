@@ -78,6 +78,17 @@ impl Server {
         self
     }
 
+    /// Loads what the configuration names (the robot file, the TLS files)
+    /// without serving: the binary calls this before binding, so a bad file
+    /// is reported as such, not as a busy port.
+    pub fn check(&mut self) -> Result<(), ServeError> {
+        if self.model.is_none() {
+            self.model = Some(Arc::new(load_robot(&self.config)?));
+        }
+        tls::server_tls(&self.config.tls).map_err(ServeError::Config)?;
+        Ok(())
+    }
+
     /// Serves on `listener` (gRPC and REST together, or gRPC only when
     /// `rest_listener` is given, which then serves REST) until `shutdown`
     /// completes.
@@ -101,9 +112,7 @@ impl Server {
         let upkeep = tokio::spawn(metrics::upkeep_forever());
 
         let (health, health_service) = tonic_health::server::health_reporter();
-        health
-            .set_not_serving::<VerifierServer<GrpcVerifier>>()
-            .await;
+        set_health(&health, false).await;
         let (stop_tx, stop_rx) = watch::channel(false);
         let (fatal_tx, mut fatal_rx) = tokio::sync::mpsc::channel::<String>(1);
 
@@ -140,7 +149,7 @@ impl Server {
                 .unwrap_or_else(|e| Err(format!("table: the loader failed: {e}")));
                 match loaded {
                     Ok(()) => {
-                        health.set_serving::<VerifierServer<GrpcVerifier>>().await;
+                        set_health(&health, true).await;
                         tracing::info!("ready");
                     }
                     Err(e) => {
@@ -208,9 +217,7 @@ impl Server {
         };
         tracing::info!("shutting down: finishing in-flight requests");
         let _ = stop_tx.send(true);
-        health
-            .set_not_serving::<VerifierServer<GrpcVerifier>>()
-            .await;
+        set_health(&health, false).await;
         match tokio::time::timeout(SHUTDOWN_GRACE, &mut servers).await {
             Ok(r) => {
                 r.map_err(|e| ServeError::Transport(e.to_string()))??;
@@ -224,6 +231,25 @@ impl Server {
         upkeep.abort();
         tracing::info!("stopped");
         outcome
+    }
+}
+
+/// Sets the `grpc.health.v1` status of the whole server (`""`, what probes
+/// ask by default) and of `reachguard.v1.Verifier`.
+async fn set_health(health: &tonic_health::server::HealthReporter, serving: bool) {
+    use tonic_health::ServingStatus;
+    let status = if serving {
+        ServingStatus::Serving
+    } else {
+        ServingStatus::NotServing
+    };
+    health.set_service_status("", status).await;
+    if serving {
+        health.set_serving::<VerifierServer<GrpcVerifier>>().await;
+    } else {
+        health
+            .set_not_serving::<VerifierServer<GrpcVerifier>>()
+            .await;
     }
 }
 
@@ -273,6 +299,11 @@ fn serve(
                     .unwrap_or("-");
                 tracing::info_span!("request", id = %id, method = %req.method(), path = %req.uri().path())
             },
+        )
+        // 503 while loading or shedding and 504 on a deadline are answers,
+        // counted in `reachguard_rejections_total`, not server faults
+        .on_failure(
+            tower_http::trace::DefaultOnFailure::new().level(tracing::Level::DEBUG),
         ))
         .layer(SetRequestIdLayer::x_request_id(MakeRequestUuid));
     async move {
