@@ -264,6 +264,10 @@ fn bad_requests() -> Vec<(&'static str, VerifyRequest, &'static str)> {
         "committed.pieces[0].duration",
         &|r| r.committed.pieces[0].duration = 5.0,
     );
+    add("too many pieces", "committed.pieces", &|r| {
+        let p = r.committed.pieces[0].clone();
+        r.committed.pieces = vec![p; 9];
+    });
     out
 }
 
@@ -271,7 +275,11 @@ fn bad_requests() -> Vec<(&'static str, VerifyRequest, &'static str)> {
 /// (as a type error); keep the comparison to the field path.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_serving() {
-    let s = start(config(&["server.max_request_bytes=65536"])).await;
+    let s = start(config(&[
+        "server.max_request_bytes=65536",
+        "verifier.max_pieces=8",
+    ]))
+    .await;
     let mut client = grpc(&s).await;
     let cases = bad_requests();
     assert!(cases.len() >= 20, "{} cases", cases.len());
