@@ -13,77 +13,16 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachguard::robot::RobotModel;
-use reachguard::trajectory::{PathState, Trajectory, reduce_speed, rest_to_rest};
-use reachguard::verify::{
-    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, Verifier, VerifierConfig,
-    VerifyRequest,
-};
+use reachguard::verify::{Verifier, VerifierConfig, VerifyRequest};
 
 mod support {
     include!("support/verifier.rs");
 }
 
-fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> VerifyRequest {
-    let s = m.state_at(t0).unwrap();
-    let mut candidates = vec![CandidateIn {
-        name: "follow".into(),
-        trajectory: Some(m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap()),
-        stop: false,
-    }];
-    if four {
-        for (name, speed) in [("reduce75", 0.75), ("reduce50", 0.5)] {
-            let r = reduce_speed(m, PathState::nominal(t0 + cycle), speed, cycle).unwrap();
-            candidates.push(CandidateIn {
-                name: name.into(),
-                trajectory: Some(r.trajectory),
-                stop: false,
-            });
-        }
-    }
-    candidates.push(CandidateIn {
-        name: "stop".into(),
-        trajectory: None,
-        stop: true,
-    });
-    VerifyRequest {
-        state: StateIn {
-            q: s.q.clone(),
-            qd: s.qd.clone(),
-            integral: None,
-        },
-        state_uncertainty: None,
-        committed: m.slice(t0, t0 + cycle).unwrap(),
-        candidates,
-        human: HumanIn {
-            light_curtains: vec![LightCurtainIn {
-                normal: [1.0, 0.0, 0.0],
-                offset,
-                since_clear: 0.0,
-            }],
-            v_max: Some(2.0),
-            response_time: Some(0.05),
-        },
-        options: OptionsIn::default(),
-    }
+mod requests {
+    include!("support/requests.rs");
 }
-
-fn cases() -> Vec<(&'static str, VerifyRequest)> {
-    let a = [-1.4, 0.0, -1.4, 0.0, 0.0, 0.0];
-    let b = [-0.2, 0.0, -1.4, 0.0, 0.0, 0.0];
-    let m = rest_to_rest(&a, &b, 2.4).unwrap();
-    vec![
-        ("verify_2_candidates_far", request(&m, 1.1, 0.1, 3.0, false)),
-        (
-            "verify_2_candidates_near",
-            request(&m, 1.1, 0.1, 1.25, false),
-        ),
-        ("verify_4_candidates_far", request(&m, 1.1, 0.1, 3.0, true)),
-        (
-            "verify_4_candidates_near",
-            request(&m, 1.1, 0.1, 1.25, true),
-        ),
-    ]
-}
+use requests::cases;
 
 fn percentiles(v: &Verifier, name: &str, req: &VerifyRequest) {
     let mut us: Vec<f64> = (0..400)

@@ -14,11 +14,6 @@ use super::metrics;
 use super::state::AppState;
 use crate::verify::{VerifyError, VerifyRequest, VerifyResponse};
 
-/// Grace after the deadline before the async side stops waiting for a
-/// computation that did not notice it (the verifier checks between spans of
-/// intervals, so this only matters if something is stuck).
-const BACKSTOP: Duration = Duration::from_millis(20);
-
 /// Runs `job` on `pool` under a permit of `limiter`; `job` gets the deadline
 /// instant. Sheds load with [`ServiceError::Overloaded`] when no permit is
 /// free, answers [`ServiceError::DeadlineExceeded`] when the deadline passes,
@@ -65,7 +60,9 @@ where
         drop(permit);
         let _ = tx.send(out);
     });
-    match tokio::time::timeout_at((until + BACKSTOP).into(), rx).await {
+    // answer at the deadline even if the computation has not noticed it yet
+    // (it checks between spans and then ends; its permit is held until then)
+    match tokio::time::timeout_at(until.into(), rx).await {
         Ok(Ok(out)) => out,
         Ok(Err(_)) => Err(ServiceError::Internal("the computation was lost".into())),
         Err(_) => Err(ServiceError::DeadlineExceeded { deadline_ms }),
@@ -80,6 +77,8 @@ pub(crate) async fn verify(
     transport: &'static str,
     client_deadline: Option<Duration>,
 ) -> Result<VerifyResponse, ServiceError> {
+    // (the deadline runs from here: the configured one from the parsed
+    // request, a client's from its arrival — see `grpc::client_deadline`)
     let out = verify_inner(state, req, client_deadline).await;
     match &out {
         Ok((resp, took)) => metrics::record_response(transport, resp, *took),

@@ -6,7 +6,7 @@
 
 use std::pin::Pin;
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use prost::Message;
 use tokio::sync::{mpsc, watch};
@@ -53,6 +53,38 @@ pub(crate) fn parse_grpc_timeout(v: &str) -> Option<Duration> {
     })
 }
 
+/// When a request reached the service (set by [`record_arrival`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Arrival(pub Instant);
+
+/// Middleware: stamps every request with its arrival time, at the moment
+/// tonic starts its own `grpc-timeout` timer.
+pub(crate) async fn record_arrival(
+    mut req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> axum::response::Response {
+    req.extensions_mut().insert(Arrival(Instant::now()));
+    next.run(req).await
+}
+
+/// What is left of the client's `grpc-timeout`, less a margin: tonic's own
+/// timer answers an expired call with `CANCELLED`, so the service answers
+/// `DEADLINE_EXCEEDED` first — the margin (a quarter of the timeout plus
+/// the timer's 1 ms granularity, at most 5 ms) keeps ours ahead.
+pub(crate) fn client_deadline<T>(request: &Request<T>) -> Option<Duration> {
+    let timeout = request
+        .metadata()
+        .get("grpc-timeout")
+        .and_then(|v| v.to_str().ok())
+        .and_then(parse_grpc_timeout)?;
+    let margin = (timeout / 4 + Duration::from_millis(1)).min(Duration::from_millis(5));
+    let spent = request
+        .extensions()
+        .get::<Arrival>()
+        .map_or(Duration::ZERO, |a| a.0.elapsed());
+    Some(timeout.saturating_sub(margin).saturating_sub(spent))
+}
+
 impl GrpcVerifier {
     /// Converts, checks the size, verifies.
     async fn verify_one(
@@ -85,14 +117,7 @@ impl pb::verifier_server::Verifier for GrpcVerifier {
         &self,
         request: Request<pb::VerifyRequest>,
     ) -> Result<Response<pb::VerifyResponse>, Status> {
-        let deadline = request
-            .metadata()
-            .get("grpc-timeout")
-            .and_then(|v| v.to_str().ok())
-            .and_then(parse_grpc_timeout)
-            // answer DEADLINE_EXCEEDED ourselves a little before tonic's own
-            // timer would cancel the call
-            .map(|d| d.saturating_sub(Duration::from_millis(1).min(d / 10)));
+        let deadline = client_deadline(&request);
         let resp = self
             .verify_one(request.into_inner(), "grpc", deadline)
             .await?;
@@ -159,7 +184,7 @@ impl pb::verifier_server::Verifier for GrpcVerifier {
 #[cfg(test)]
 mod tests {
     use super::parse_grpc_timeout;
-    use std::time::Duration;
+    use std::time::{Duration, Instant};
 
     #[test]
     fn grpc_timeouts_parse_per_the_spec() {

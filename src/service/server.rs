@@ -175,6 +175,12 @@ impl Server {
         let grpc_routes = Routes::new(health_service)
             .add_service(reflection)
             .add_service(grpc);
+        let grpc_router = || {
+            grpc_routes
+                .clone()
+                .into_axum_router()
+                .layer(axum::middleware::from_fn(super::grpc::record_arrival))
+        };
 
         let signal = || {
             let mut stop = stop_rx.clone();
@@ -185,14 +191,13 @@ impl Server {
         let mut servers = Vec::new();
         match rest_listener {
             None => {
-                let app = grpc_routes
-                    .into_axum_router()
+                let app = grpc_router()
                     .merge(rest::router(state.clone()))
                     .fallback(rest::not_found);
                 servers.push(serve(app, listener, tls.clone(), signal()));
             }
             Some(rest_l) => {
-                let g = grpc_routes.into_axum_router().fallback(rest::not_found);
+                let g = grpc_router().fallback(rest::not_found);
                 servers.push(serve(g, listener, tls.clone(), signal()));
                 let r = rest::router(state.clone()).fallback(rest::not_found);
                 servers.push(serve(r, rest_l, tls, signal()));
