@@ -184,7 +184,7 @@ impl pb::verifier_server::Verifier for GrpcVerifier {
 #[cfg(test)]
 mod tests {
     use super::parse_grpc_timeout;
-    use std::time::{Duration, Instant};
+    use std::time::Duration;
 
     #[test]
     fn grpc_timeouts_parse_per_the_spec() {
