@@ -8,7 +8,7 @@
 //! negative and zero-straddling magnitudes.
 
 use proptest::prelude::*;
-use reachguard::interval::{Interval, IntervalMatrix, IntervalVector};
+use reachguard::interval::{Interval, IntervalMatrix, IntervalVector, TINY, round_down, round_up};
 
 /// Whether the real number `p + e` (with `|e| <= ulp(p)/2`) lies in `[lo, hi]`.
 fn exact_inside(i: Interval, p: f64, e: f64) -> bool {
@@ -128,6 +128,38 @@ proptest! {
         let p = x * y;
         prop_assume!(p.is_finite());
         prop_assert!((a * b).contains(p));
+    }
+
+    /// No rounded endpoint is a subnormal number (they cost a microcode
+    /// assist per operation on Intel cores): near zero, bounds go out to `0`
+    /// or `±TINY`.
+    #[test]
+    fn no_result_has_a_subnormal_endpoint((a, _x) in member(), (b, _y) in member()) {
+        let mut results = vec![a + b, a - b, a * b, a.sqr(), a.abs().sqrt(), a.mul_point(b.mid())];
+        if !b.contains_zero() {
+            results.push(a / b);
+        }
+        for r in results {
+            prop_assert!(!r.lo().is_subnormal() && !r.hi().is_subnormal(), "{r:?} from {a:?}, {b:?}");
+        }
+    }
+
+    /// Where a product underflows, the bounds still cover the exact product
+    /// (within one subnormal step of the rounded one) and its sign.
+    #[test]
+    fn underflowing_products_round_outward(
+        (ex, sx, wx) in (-200.0..-145.0f64, any::<bool>(), 0.0..1.0f64),
+        (ey, sy, wy) in (-200.0..-145.0f64, any::<bool>(), 0.0..1.0f64),
+    ) {
+        let tiny = |e: f64, s: bool| if s { 10f64.powf(e) } else { -(10f64.powf(e)) };
+        let (x, y) = (tiny(ex, sx), tiny(ey, sy));
+        let p = x * y;
+        prop_assume!(p.abs() < 1e-290);
+        // intervals with x (y) at one end
+        let a = Interval::hull_of(x, x * (1.0 + wx));
+        let b = Interval::hull_of(y, y * (1.0 - wy));
+        let r = a * b;
+        prop_assert!(r.lo() <= p.next_down() && r.hi() >= p.next_up(), "{r:?} ∌ {x}*{y}");
     }
 
     #[test]
@@ -271,6 +303,30 @@ fn constructor_rejects_bad_endpoints() {
     assert!(Interval::new(f64::NEG_INFINITY, f64::INFINITY).is_ok());
     let e = Interval::new(2.0, 1.0).unwrap_err().to_string();
     assert!(e.contains("exceeds"), "{e}");
+}
+
+#[test]
+fn bounds_near_zero_round_out_to_tiny() {
+    // an exact zero is widened to ±TINY, not to ±5e-324
+    let z = Interval::ZERO + Interval::ZERO;
+    assert_eq!((z.lo(), z.hi()), (-TINY, TINY));
+    assert_eq!((round_down(0.0), round_up(0.0)), (-TINY, TINY));
+    // a positive tiny result: the lower bound goes to 0, not below
+    assert_eq!(round_down(1e-160), 0.0);
+    assert_eq!(round_up(1e-160), TINY);
+    assert_eq!(round_up(-1e-160), 0.0);
+    assert_eq!(round_down(-1e-160), -TINY);
+    // the exact product 1e-400 underflows to 0: still inside, sign kept
+    let p = Interval::point(1e-200) * Interval::point(1e-200);
+    assert!(p.lo() <= 0.0 && p.hi() >= TINY, "{p:?}");
+    let n = Interval::point(-1e-200) * Interval::point(1e-200);
+    assert!(n.lo() <= -TINY && n.hi() >= 0.0, "{n:?}");
+    // away from zero, one ulp as before
+    assert_eq!(round_up(1.0), 1.0f64.next_up());
+    assert_eq!(round_down(4.0 * TINY), (4.0 * TINY).next_down());
+    assert_eq!(round_down(TINY), 0.0);
+    assert_eq!(round_up(-TINY), 0.0);
+    assert_eq!(Interval::point(0.0).sqrt().hi(), TINY);
 }
 
 #[test]

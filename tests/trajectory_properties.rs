@@ -221,7 +221,8 @@ proptest! {
         let v = dd_eval(&c, 0, tau);
         prop_assert!(dd_inside(r, v));
         let scale: f64 = c.iter().enumerate().map(|(k, ck)| ck.abs() * tau.abs().powi(k as i32)).sum();
-        prop_assert!(r.width() <= 1e-13 * scale + 1e-300, "{r:?} vs scale {scale}");
+        // (bounds near zero are rounded out to ±TINY, never to a subnormal)
+        prop_assert!(r.width() <= 1e-13 * scale + 2.0 * reachguard::interval::TINY, "{r:?} vs scale {scale}");
     }
 
     /// Tightness: on a 1–4 ms interval of a typical quintic, every range is the

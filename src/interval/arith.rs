@@ -5,6 +5,8 @@
 //! (`next_up`). Round-to-nearest is within half an ulp of the exact result, so
 //! the exact result of every operation on every pair of members lies inside
 //! the returned interval: the enclosure property all bounds in reachguard rest on.
+//! A bound that would land within [`TINY`] of zero goes to `0` or `±TINY`
+//! instead (further out, never a subnormal number: see [`TINY`]).
 //! Negation and the midpoint-free set operations (hull, intersection) are exact
 //! and not widened.
 //!
@@ -99,17 +101,53 @@ pub(crate) trait Round {
     fn down(self) -> f64;
 }
 
+/// Results this close to zero are rounded outward to `±TINY` or to `0`
+/// (`2⁻⁵¹¹ ≈ 1.5e-154`): never a subnormal endpoint. A product of two
+/// endpoints that are `0` or at least `TINY` in magnitude is then `0` or at
+/// least `2⁻¹⁰²²` — a normal number — and a sum of two such is `0` or
+/// normal too, so no operation meets or makes a subnormal operand (each costs
+/// a ~150-cycle microcode assist on Intel cores, and zeros are everywhere:
+/// exact-zero geometry turned `0 ± 1 ulp` into chains of subnormals that made
+/// the verifier 2–3× slower). Outward: the snapped bound is further from the
+/// exact value than `next_up`/`next_down`'s, by at most `TINY`.
+pub const TINY: f64 = 1.4916681462400413e-154;
+
+/// An upper bound of the exact value whose round-to-nearest result is `x`
+/// (`x`'s next float up, or `0`/[`TINY`] near zero).
+#[inline(always)]
+pub fn round_up(x: f64) -> f64 {
+    x.up()
+}
+
+/// A lower bound of the exact value whose round-to-nearest result is `x`
+/// (`x`'s next float down, or `0`/`-TINY` near zero).
+#[inline(always)]
+pub fn round_down(x: f64) -> f64 {
+    x.down()
+}
+
 // `next_up`/`next_down` (bit manipulation, well-predicted branches) beat a
 // branch-free `x ± max(|x|·2⁻⁵², tiny)` here: RNEA's dependency chains are
 // latency-bound, and the float version's latency is about twice as long.
 impl Round for f64 {
     #[inline(always)]
     fn up(self) -> f64 {
-        self.next_up()
+        let y = self.next_up();
+        if y.abs() < TINY {
+            // y ≤ 0 ⇒ 0 ≥ y; 0 < y < TINY ⇒ TINY ≥ y
+            if y <= 0.0 { 0.0 } else { TINY }
+        } else {
+            y
+        }
     }
     #[inline(always)]
     fn down(self) -> f64 {
-        self.next_down()
+        let y = self.next_down();
+        if y.abs() < TINY {
+            if y >= 0.0 { 0.0 } else { -TINY }
+        } else {
+            y
+        }
     }
 }
 

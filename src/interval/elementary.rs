@@ -11,7 +11,7 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use super::arith::{Interval, IntervalError};
+use super::arith::{Interval, IntervalError, round_down, round_up};
 
 /// Arguments beyond this magnitude get the full range `[-1, 1]`: the lattice of
 /// extrema can no longer be located reliably in `f64`.
@@ -100,8 +100,8 @@ impl Interval {
                 hi: self.hi(),
             });
         }
-        let lo = self.lo().max(0.0).sqrt().next_down().max(0.0);
-        let hi = self.hi().sqrt().next_up();
+        let lo = round_down(self.lo().max(0.0).sqrt()).max(0.0);
+        let hi = round_up(self.hi().sqrt());
         Ok(Interval::raw(lo, hi))
     }
 

@@ -1,7 +1,8 @@
 //! Interval arithmetic over `f64` with outward rounding.
 //!
 //! The bounds reachguard returns are only as sound as the arithmetic that made
-//! them. [`Interval`] rounds every endpoint outward (`next_down`/`next_up`), so an
+//! them. [`Interval`] rounds every endpoint outward (`next_down`/`next_up`; near
+//! zero to `0`/`±TINY`, never to a slow subnormal number), so an
 //! interval computation encloses the exact real result for every choice of
 //! members of its arguments. No CPU rounding-mode switches, no CPU feature flags.
 //!
@@ -13,7 +14,7 @@ mod arith;
 mod elementary;
 mod linalg;
 
-pub use arith::{Interval, IntervalError};
+pub use arith::{Interval, IntervalError, TINY, round_down, round_up};
 pub use linalg::{
     IntervalMatrix, IntervalVector, box_around, hull_matrix, hull_vector, matrix_contains,
     mid_matrix, mid_vector, point_matrix, point_vector, rad_matrix, rad_vector, vector_contains,

@@ -27,7 +27,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use super::expm::{ExpmError, Taylor};
-use crate::interval::Interval;
+use crate::interval::{Interval, TINY, round_down, round_up};
 
 /// State dimension of one joint's error system: `(∫e, e, ė)`.
 pub const ERR_DIM: usize = 3;
@@ -43,14 +43,66 @@ const DIRECTIONS: usize = 3;
 #[derive(Clone, Copy, Debug)]
 struct DirectionStep {
     /// `Φ_kᵀ d`.
-    a0: IVec3,
+    a0: SupportForm,
     /// `Φ_{k+1}ᵀ d`.
-    a1: IVec3,
+    a1: SupportForm,
     /// `(F Φ_k)ᵀ d`.
-    af: IVec3,
+    af: SupportForm,
     /// Upper bound of `max_{p ∈ P(t_{k+1})} dᵀp` (= the bound for `−d`, P is symmetric).
     input: f64,
 }
+
+/// An interval vector `a` kept as the data of its box supports: every
+/// `a' ∈ a` lies in `mid ± rad` and has `|a'_i| ≤ mag_i`.
+#[derive(Clone, Copy, Debug)]
+struct SupportForm {
+    mid: [f64; ERR_DIM],
+    rad: [f64; ERR_DIM],
+    mag: [f64; ERR_DIM],
+}
+
+impl SupportForm {
+    fn new(a: &IVec3) -> Self {
+        SupportForm {
+            mid: std::array::from_fn(|i| a[i].mid()),
+            rad: std::array::from_fn(|i| a[i].rad()),
+            mag: std::array::from_fn(|i| a[i].mag()),
+        }
+    }
+
+    /// `(hi, lo)`: `hi ≥ max aᵀx` and `lo ≤ min aᵀx` over every `a` of the
+    /// form and every `x` in the box `m ± r` (`r ≥ 0`).
+    ///
+    /// The exact bounds are the sums of nine products,
+    /// `Σ mid_i m_i ± Σ (rad_i |m_i| + mag_i r_i)`. They are evaluated in plain
+    /// round-to-nearest arithmetic and widened once: every term passes at
+    /// most 9 roundings, so the error is at most `γ₉ Σ|terms|` (γ₉ = 9u/(1−9u),
+    /// u = 2⁻⁵³; Higham, *Accuracy and Stability*, §3.1) plus `9·2⁻¹⁰⁷⁵` for
+    /// products in the subnormal range. The widening `2⁻⁴⁸·A + 2·TINY`, with
+    /// `A` the computed absolute sum (within a factor `1 ± γ₁₀` of the exact
+    /// one), covers both with room; the final sums round outward. Five times
+    /// cheaper than an outward-rounded interval operation per term.
+    #[inline]
+    fn box_support(&self, m: &[f64; ERR_DIM], r: &[f64; ERR_DIM]) -> (f64, f64) {
+        let mut centre = 0.0;
+        let mut abs_centre = 0.0;
+        let mut spread = 0.0;
+        for i in 0..ERR_DIM {
+            let c = self.mid[i] * m[i];
+            centre += c;
+            abs_centre += c.abs();
+            spread += self.rad[i] * m[i].abs() + self.mag[i] * r[i];
+        }
+        let err = (abs_centre + spread) * SUPPORT_ERR + 2.0 * TINY;
+        (
+            round_up(centre + spread + err),
+            round_down(centre - spread - err),
+        )
+    }
+}
+
+/// The relative widening of [`SupportForm::box_support`], `2⁻⁴⁸` (≥ 2γ₁₀).
+const SUPPORT_ERR: f64 = 3.552713678800501e-15;
 
 /// The precomputed reachable-set data of one joint.
 #[derive(Clone, Debug)]
@@ -133,23 +185,6 @@ fn mat_t_vec(m: &IMat3, d: &IVec3) -> IVec3 {
     m.transpose() * d
 }
 
-/// `sup(aᵀ m) + rᵀ|a|` and `inf(aᵀ m) − rᵀ|a|`: the support of the box
-/// `m ± r` along `a` and minus along `−a`, for any vector in the interval vector `a`.
-#[inline]
-fn box_support(a: &IVec3, m: &[f64; ERR_DIM], r: &[f64; ERR_DIM]) -> (f64, f64) {
-    let mut s = Interval::ZERO;
-    let mut spread = Interval::ZERO;
-    for i in 0..ERR_DIM {
-        if m[i] != 0.0 {
-            s += a[i].mul_point(m[i]);
-        }
-        if r[i] != 0.0 {
-            spread += Interval::point(a[i].mag()).mul_point(r[i]);
-        }
-    }
-    ((s + spread).hi(), (s - spread).lo())
-}
-
 impl JointErrorReach {
     fn new(kp: f64, kv: f64, ki: f64, w: f64, dt: f64, steps: usize) -> Result<Self, ReachError> {
         let a = SMatrix::<f64, ERR_DIM, ERR_DIM>::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, -ki, -kp, -kv);
@@ -177,10 +212,11 @@ impl JointErrorReach {
         for _ in 0..steps {
             let next = phi * taylor.phi;
             let fphi = taylor.correction * phi;
+            let zero = SupportForm::new(&IVec3::zeros());
             let mut row = [DirectionStep {
-                a0: IVec3::zeros(),
-                a1: IVec3::zeros(),
-                af: IVec3::zeros(),
+                a0: zero,
+                a1: zero,
+                af: zero,
                 input: 0.0,
             }; DIRECTIONS];
             for (k, d) in dirs.iter().enumerate() {
@@ -193,9 +229,9 @@ impl JointErrorReach {
                 let gain = (Interval::point(l1(&a0).hi().max(l1(&a1).hi())) + l1(&af)).hi();
                 jump_gain[k] = jump_gain[k].max(gain);
                 row[k] = DirectionStep {
-                    a0,
-                    a1,
-                    af,
+                    a0: SupportForm::new(&a0),
+                    a1: SupportForm::new(&a1),
+                    af: SupportForm::new(&af),
                     input: input_acc[k].hi(),
                 };
             }
@@ -242,9 +278,9 @@ impl JointErrorReach {
         // time-point supports at k, k+1, …: Φ_jᵀd = a0 of step j = a1 of step j−1
         let point = |j: usize, dir: usize| -> (f64, f64) {
             if j < self.steps.len() {
-                box_support(&self.steps[j][dir].a0, &m, &r)
+                self.steps[j][dir].a0.box_support(&m, &r)
             } else {
-                box_support(&self.steps[j - 1][dir].a1, &m, &r)
+                self.steps[j - 1][dir].a1.box_support(&m, &r)
             }
         };
         let mut prev: [(f64, f64); DIRECTIONS] = std::array::from_fn(|d| point(k, d));
@@ -254,10 +290,10 @@ impl JointErrorReach {
             let eval = |d: usize| -> Interval {
                 let (h0, l0) = prev[d];
                 let (h1, l1) = next[d];
-                let (hf, lf) = box_support(&step[d].af, &m, &r);
-                let input = Interval::point(step[d].input);
-                let hi = (Interval::point(h0.max(h1)) + Interval::point(hf) + input).hi();
-                let lo = (Interval::point(l0.min(l1)) + Interval::point(lf) - input).lo();
+                let (hf, lf) = step[d].af.box_support(&m, &r);
+                let input = step[d].input;
+                let hi = round_up(round_up(h0.max(h1) + hf) + input);
+                let lo = round_down(round_down(l0.min(l1) + lf) - input);
                 Interval::new(lo, hi).unwrap_or(Interval::ENTIRE)
             };
             *slot = ErrorInterval {
@@ -404,6 +440,107 @@ mod tests {
         // and the bounds are not absurdly loose: the width of e after 0.2 s
         let k = (0.2 / reach.dt) as usize;
         assert!(bounds[k].e.width() < 0.1, "{:?}", bounds[k].e);
+    }
+
+    /// The sign of the exact sum of `terms` (Shewchuk's grow-expansion with
+    /// TwoSum: exact barring overflow).
+    fn exact_sign(terms: &[f64]) -> f64 {
+        let mut e: Vec<f64> = Vec::new();
+        for &x in terms {
+            let mut q = x;
+            let mut h = Vec::with_capacity(e.len() + 1);
+            for &ei in &e {
+                let s = q + ei;
+                let bb = s - q;
+                let err = (q - (s - bb)) + (ei - bb);
+                if err != 0.0 {
+                    h.push(err);
+                }
+                q = s;
+            }
+            h.push(q);
+            e = h;
+        }
+        e.iter()
+            .rev()
+            .find(|x| **x != 0.0)
+            .map_or(0.0, |x| x.signum())
+    }
+
+    /// The one-widening box support bounds the exact value of `aᵀx` at every
+    /// corner (`a_i` at an end, `x_i = m_i ± r_i`; exact by FMA products and
+    /// an expansion sum), over directions and boxes of mixed scales, signs
+    /// and zeros.
+    #[test]
+    fn box_support_bounds_every_corner() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let value = |rnd: &mut dyn FnMut() -> f64| -> f64 {
+            let mag = 10f64.powf(rnd() * 24.0 - 16.0);
+            match (rnd() * 6.0) as u32 {
+                0 => 0.0,
+                1 => -mag,
+                _ => mag * (2.0 * rnd() - 1.0),
+            }
+        };
+        let mut checked = 0;
+        for _ in 0..20_000 {
+            let a: IVec3 = IVec3::from_fn(|_, _| {
+                let c = value(&mut rnd);
+                Interval::hull_of(c, c + c.abs() * 1e-9 * rnd())
+            });
+            let m: [f64; 3] = std::array::from_fn(|_| value(&mut rnd));
+            let r: [f64; 3] = std::array::from_fn(|_| value(&mut rnd).abs() * rnd());
+            let (hi, lo) = SupportForm::new(&a).box_support(&m, &r);
+            for corner in 0..64u32 {
+                // hi − Σ a_i (m_i + s_i r_i) ≥ 0 and lo − Σ … ≤ 0, exactly
+                let mut terms = Vec::with_capacity(13);
+                for i in 0..3 {
+                    let ai = if corner >> i & 1 == 0 {
+                        a[i].lo()
+                    } else {
+                        a[i].hi()
+                    };
+                    let s = if corner >> (i + 3) & 1 == 0 {
+                        -1.0
+                    } else {
+                        1.0
+                    };
+                    for x in [m[i], s * r[i]] {
+                        let p = ai * x;
+                        terms.push(-p);
+                        terms.push(-ai.mul_add(x, -p));
+                    }
+                }
+                terms.push(hi);
+                assert!(
+                    exact_sign(&terms) >= 0.0,
+                    "a={a:?} m={m:?} r={r:?}: hi {hi:e}"
+                );
+                *terms.last_mut().unwrap() = lo;
+                assert!(
+                    exact_sign(&terms) <= 0.0,
+                    "a={a:?} m={m:?} r={r:?}: lo {lo:e}"
+                );
+                checked += 1;
+            }
+            // and the bounds are tight: within 1e-12 relative of the interval sums
+            let width = hi - lo;
+            let spread: f64 = (0..3)
+                .map(|i| a[i].rad() * m[i].abs() + a[i].mag() * r[i])
+                .sum();
+            let scale: f64 = (0..3).map(|i| a[i].mag() * (m[i].abs() + r[i])).sum();
+            assert!(
+                width <= 2.0 * spread + 1e-12 * scale + 1e-150,
+                "{width:e} vs {spread:e}"
+            );
+        }
+        assert_eq!(checked, 20_000 * 64);
     }
 
     #[test]

@@ -41,7 +41,7 @@
 //! For intervals of 1–4 ms on typical motions the width is the true width plus
 //! a few ulps (far below 1e-9).
 
-use crate::interval::Interval;
+use crate::interval::{Interval, round_down, round_up};
 
 use super::error::TrajectoryError;
 
@@ -381,7 +381,7 @@ fn mul_point(x: f64, i: Interval) -> Interval {
         // 0 · inf: leave it to the general product.
         return Interval::point(x) * i;
     }
-    Interval::new(lo.next_down(), hi.next_up()).unwrap_or(Interval::ENTIRE)
+    Interval::new(round_down(lo), round_up(hi)).unwrap_or(Interval::ENTIRE)
 }
 
 /// `i / c` for a point `c > 0`, rounded outward (dividing by a positive
@@ -389,7 +389,7 @@ fn mul_point(x: f64, i: Interval) -> Interval {
 #[inline]
 fn div_positive(i: Interval, c: f64) -> Interval {
     debug_assert!(c > 0.0);
-    Interval::new((i.lo() / c).next_down(), (i.hi() / c).next_up()).unwrap_or(Interval::ENTIRE)
+    Interval::new(round_down(i.lo() / c), round_up(i.hi() / c)).unwrap_or(Interval::ENTIRE)
 }
 
 /// The Bernstein enclosure of a polynomial over one interval.

@@ -32,7 +32,9 @@ use crate::reach::{
     CartesianModel, ErrorInterval, ErrorReach, InitialError, Linearization, ReachError,
 };
 use crate::robot::{Data, RobotModel};
-use crate::trajectory::{BrakingGrid, Timeline, Trajectory, TrajectoryError, stop_trajectory};
+use crate::trajectory::{
+    BrakingGrid, Piece, Timeline, Trajectory, TrajectoryError, stop_trajectory,
+};
 
 /// Why a request produced no verdicts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -497,7 +499,9 @@ impl Verifier {
         } else {
             None
         };
-        if want.torque && joint_ok {
+        // a failing span of several intervals is bisected and its outcome
+        // dropped (check_tree): its torques are not needed
+        if want.torque && joint_ok && (count == 1 || out.violation.is_none()) {
             let tau = nus
                 .iter()
                 .map(|nu| self.torque.torque_bounds(&self.model, data, &q, &qd, nu))
@@ -561,12 +565,12 @@ impl Verifier {
         r: &Request,
         data: &mut Data<Interval>,
         traj: &Trajectory,
+        slack: &[[f64; 3]],
         t_still: f64,
         from: usize,
         to: usize,
         want: Want,
     ) -> Result<Run, VerifyError> {
-        let slack = self.join_slack(traj);
         let timeline = Timeline::new(traj)?;
         let mut run = Run::new();
         // Def. 3 binds only until stationary: find the first stationary interval
@@ -577,7 +581,7 @@ impl Verifier {
             to
         };
         let end = (k_still..to)
-            .find(|&k| self.stationary_at(r, &timeline, t_still, &slack, k))
+            .find(|&k| self.stationary_at(r, &timeline, t_still, slack, k))
             .unwrap_or(to);
         let window = if want.sets {
             1
@@ -588,7 +592,7 @@ impl Verifier {
             r,
             timeline: &timeline,
             t_still,
-            slack: &slack,
+            slack,
             want,
         };
         let mut k = from;
@@ -635,16 +639,13 @@ impl Verifier {
             && self.check_tree(c, data, k + left, count - left, run)?)
     }
 
-    /// Error-set inflation per joint and direction (`e`, `ė`, feedback) that
-    /// encloses the jumps of the desired position and velocity at the joins of
-    /// `traj` (within the continuity tolerance): a jump `Δ` of the error state
-    /// moves a later bound by at most `jump_gain · Σ|Δ|`.
-    fn join_slack(&self, traj: &Trajectory) -> Vec<[f64; 3]> {
-        let n = self.model.dof();
-        let mut jump = vec![Interval::ZERO; n];
-        for w in traj.pieces.windows(2) {
+    /// Adds `|Δq| + |Δq̇|` per joint at the joins of `pieces` to `jumps`: the
+    /// jumps of the desired position and velocity (within the continuity
+    /// tolerance) that [`Verifier::join_slack`] turns into error-set inflation.
+    fn add_join_jumps(&self, pieces: &[Piece], jumps: &mut [Interval]) {
+        for w in pieces.windows(2) {
             let (a, b) = (&w[0], &w[1]);
-            for (j, acc) in jump.iter_mut().enumerate() {
+            for (j, acc) in jumps.iter_mut().enumerate() {
                 let (Some(pa), Some(pb)) = (a.polynomial(j), b.polynomial(j)) else {
                     continue;
                 };
@@ -656,10 +657,23 @@ impl Verifier {
                 }
             }
         }
+    }
+
+    /// The join jumps of a whole trajectory (see [`Verifier::add_join_jumps`]).
+    fn join_jumps(&self, traj: &Trajectory) -> Vec<Interval> {
+        let mut jumps = vec![Interval::ZERO; self.model.dof()];
+        self.add_join_jumps(&traj.pieces, &mut jumps);
+        jumps
+    }
+
+    /// Error-set inflation per joint and direction (`e`, `ė`, feedback) that
+    /// encloses the join jumps `jumps` (per joint, `Σ|Δq| + |Δq̇|`): a jump `Δ`
+    /// of the error state moves a later bound by at most `jump_gain · Σ|Δ|`.
+    fn join_slack(&self, jumps: &[Interval]) -> Vec<[f64; 3]> {
         self.reach
             .joints
             .iter()
-            .zip(jump)
+            .zip(jumps)
             .map(|(jr, d)| {
                 let d = d.hi();
                 if d == 0.0 {
@@ -672,13 +686,15 @@ impl Verifier {
             .collect()
     }
 
-    /// The outcome of stopping with braking time `t_b` after `prefix`.
+    /// The outcome of stopping with braking time `t_b` after `prefix`, whose
+    /// join jumps are `prefix_jumps`.
     #[allow(clippy::too_many_arguments)]
     fn stop_run(
         &self,
         r: &Request,
         data: &mut Data<Interval>,
         prefix: &Trajectory,
+        prefix_jumps: &[Interval],
         k_from: usize,
         t_b: f64,
         want: Want,
@@ -690,13 +706,27 @@ impl Verifier {
         let stop = stop_trajectory(&end.q, &end.qd, t_b, dwell)?;
         let mut full = prefix.clone();
         full.append(&stop);
+        // the prefix's joins, the join to the stop, the stop's own joins
+        let mut jumps = prefix_jumps.to_vec();
+        let seam = prefix.pieces.len() - 1;
+        self.add_join_jumps(&full.pieces[seam..], &mut jumps);
+        let slack = self.join_slack(&jumps);
         // the desired motion is still from the end of the braking piece on
         let braking_end = full.pieces[..full.pieces.len() - 1]
             .iter()
             .map(|p| Interval::point(p.duration))
             .sum::<Interval>()
             .hi();
-        let mut run = self.run(r, data, &full, braking_end, k_from, self.reach.steps, want)?;
+        let mut run = self.run(
+            r,
+            data,
+            &full,
+            &slack,
+            braking_end,
+            k_from,
+            self.reach.steps,
+            want,
+        )?;
         if run.violation.is_none() && run.stationary_time.is_none() {
             let t = self.interval_times(self.reach.steps - 1).0;
             run.violation = Some((Reason::NoStop, t));
@@ -723,7 +753,9 @@ impl Verifier {
             sets: r.v.include_sets,
         };
         let far = f64::INFINITY; // the prefix's desired motion is never "still" for Def. 3
-        let mut head = self.run(r, &mut data, &prefix, far, 0, k_prefix, want_all)?;
+        let jumps = self.join_jumps(&prefix);
+        let slack = self.join_slack(&jumps);
+        let mut head = self.run(r, &mut data, &prefix, &slack, far, 0, k_prefix, want_all)?;
         let verdict = |run: Run, t_b: Option<f64>, stop: Option<Trajectory>| {
             let (safe, reason, violation_time) = match run.violation {
                 None => (true, Reason::Ok, None),
@@ -757,12 +789,14 @@ impl Verifier {
         let grid = &self.braking;
         let stops_in_time =
             |t_b: f64, data: &mut Data<Interval>| -> Result<(Run, Trajectory), VerifyError> {
-                self.stop_run(r, data, &prefix, k_prefix, t_b, quick)
+                self.stop_run(r, data, &prefix, &jumps, k_prefix, t_b, quick)
             };
         let last = grid.len() - 1;
         // The longest braking time usually stops in time: check it with the
         // torques right away, which is then the final pass.
-        let (full, stop) = self.stop_run(r, &mut data, &prefix, k_prefix, grid[last], want_all)?;
+        let (full, stop) = self.stop_run(
+            r, &mut data, &prefix, &jumps, k_prefix, grid[last], want_all,
+        )?;
         // torques failed first: does it stop in time at all? (t_fail: when
         // the longest stop fails to stop in time)
         let t_fail = match full.violation {
@@ -833,8 +867,15 @@ impl Verifier {
             head.merge(run);
             return Ok(verdict(head, Some(t_b), Some(stop)));
         };
-        let (tail, stop) =
-            self.stop_run(r, &mut data, &prefix, k_prefix, grid[chosen], want_all)?;
+        let (tail, stop) = self.stop_run(
+            r,
+            &mut data,
+            &prefix,
+            &jumps,
+            k_prefix,
+            grid[chosen],
+            want_all,
+        )?;
         head.merge(tail);
         Ok(verdict(head, Some(grid[chosen]), Some(stop)))
     }
