@@ -1005,6 +1005,8 @@ pub struct Timeline<'a> {
     traj: &'a Trajectory,
     starts: Vec<Interval>,
     end: Interval,
+    /// Every piece's joint polynomials, parsed once (`None`: a malformed row).
+    polys: Vec<Vec<Option<Polynomial>>>,
 }
 
 impl<'a> Timeline<'a> {
@@ -1021,10 +1023,16 @@ impl<'a> Timeline<'a> {
             starts.push(s);
             s += Interval::point(checked_duration(p, i)?);
         }
+        let polys = traj
+            .pieces
+            .iter()
+            .map(|p| (0..p.joints()).map(|j| p.polynomial(j)).collect())
+            .collect();
         Ok(Timeline {
             traj,
             starts,
             end: s,
+            polys,
         })
     }
 
@@ -1059,21 +1067,32 @@ impl<'a> Timeline<'a> {
             if lo > hi {
                 continue;
             }
-            out.push(StateRanges {
-                q: p.derivative_ranges(0, lo, hi),
-                qd: p.derivative_ranges(1, lo, hi),
-                qdd: p.derivative_ranges(2, lo, hi),
-            });
+            out.push(self.ranges(i, lo, hi));
         }
         if out.is_empty() {
-            let p = self.traj.pieces.last().expect("non-empty");
-            let d = p.duration;
-            out.push(StateRanges {
-                q: p.derivative_ranges(0, d, d),
-                qd: p.derivative_ranges(1, d, d),
-                qdd: p.derivative_ranges(2, d, d),
-            });
+            let last = self.traj.pieces.len() - 1;
+            let d = self.traj.pieces[last].duration;
+            out.push(self.ranges(last, d, d));
         }
         out
+    }
+
+    /// The ranges of piece `i` over its local times `[lo, hi]` (s), as
+    /// [`Piece::derivative_ranges`] gives them.
+    fn ranges(&self, i: usize, lo: f64, hi: f64) -> StateRanges {
+        let order = |k: usize| -> Vec<Interval> {
+            self.polys[i]
+                .iter()
+                .map(|p| {
+                    p.as_ref()
+                        .map_or(Interval::ENTIRE, |p| p.derivative_range(k, lo, hi))
+                })
+                .collect()
+        };
+        StateRanges {
+            q: order(0),
+            qd: order(1),
+            qdd: order(2),
+        }
     }
 }
