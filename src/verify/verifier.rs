@@ -850,8 +850,11 @@ impl Verifier {
             let (run, stop) = stops_in_time(grid[probe], &mut data)?;
             match run.violation {
                 None => {
+                    // +1 after the first success, then +2, +4, …
+                    if lo.is_some() {
+                        gallop *= 2;
+                    }
                     lo = Some(probe);
-                    gallop *= 2;
                 }
                 Some((_, t)) => {
                     hi = probe;
