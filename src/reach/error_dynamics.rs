@@ -20,9 +20,11 @@
 //!   `Σ_{j≤k} h_{P(δ)}(Φ_jᵀ d)` of the one-step input set's support — no order
 //!   reduction, no wrapping.
 //!
-//! A request then costs a few interval dot products per joint and time step.
-//! All quantities are outward-rounded intervals; `Φ_k` is the interval product
-//! `Φ(δ)^k` of the enclosure `Φ(δ) ∋ e^{Aδ}`.
+//! A request then costs a few dot products per joint and time step, each
+//! evaluated in plain floating point and widened once by a bound on its
+//! rounding error (`SupportForm::box_support`). The precomputed quantities are
+//! outward-rounded intervals; `Φ_k` is the interval product `Φ(δ)^k` of the
+//! enclosure `Φ(δ) ∋ e^{Aδ}`.
 
 use nalgebra::{SMatrix, SVector};
 
