@@ -49,6 +49,9 @@ enum Variant {
     Pd8msNoisy,
     /// PD evaluated continuously with exact measurements (the idealisation).
     Continuous,
+    /// PD at 4 ms with exact measurements (the report's reference: what the
+    /// hold alone costs).
+    Pd4msExact,
 }
 
 const VARIANTS: [Variant; 5] = [
@@ -73,6 +76,10 @@ fn variant_model(v: Variant) -> RobotModel {
                 "measurement_error = { q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5], qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
                 "measurement_error = { q = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4], qd = [1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3] }",
             ),
+        Variant::Pd4msExact => PUMA560_TOML.replace(
+            "measurement_error = { q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5], qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
+            "measurement_error = { q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }",
+        ),
         Variant::Continuous => PUMA560_TOML
             .replace("sample_time = 0.004", "sample_time = 0.0")
             .replace(
@@ -87,6 +94,7 @@ fn variant_model(v: Variant) -> RobotModel {
         Variant::Pid4ms => assert_eq!(m.controller.ki[0], 20.0),
         Variant::Continuous => assert_eq!(m.controller.measurement_error.qd[0], 0.0),
         Variant::Pd8msNoisy => assert_eq!(m.controller.measurement_error.qd[0], 1e-3),
+        Variant::Pd4msExact => assert_eq!(m.controller.measurement_error.qd[0], 0.0),
         Variant::Pd4ms => {}
     }
     m
@@ -112,6 +120,11 @@ fn verifier(v: Variant) -> Verifier {
 /// initial tracking error, the uncertainty at or above the floors, and a
 /// random curtain (none, far, near, latched).
 fn random_request(model: &RobotModel, rng: &mut Rng) -> VerifyRequest {
+    random_request_with(model, rng, true)
+}
+
+/// [`random_request`], with major cycles off the sample grid or not.
+fn random_request_with(model: &RobotModel, rng: &mut Rng, off_grid: bool) -> VerifyRequest {
     let n = model.dof();
     let inside = |l: &reachguard::robot::Link, x: f64| {
         let m = 0.1 * (l.limits.q_max - l.limits.q_min);
@@ -137,7 +150,8 @@ fn random_request(model: &RobotModel, rng: &mut Rng) -> VerifyRequest {
     let m = master(&a, &b, t_m);
     // major cycles on the sample grid (the usual case) and one that is not,
     // so that joins fall between samples (pulses)
-    let cycle = [0.08, 0.1, 0.0913][(rng.next_u64() % 3) as usize];
+    let pick = (rng.next_u64() % 3) as usize;
+    let cycle = [0.08, 0.1, if off_grid { 0.0913 } else { 0.1 }][pick];
     let t0 = rng.uniform(0.0, (t_m - 2.0 * cycle).max(0.0));
     let s = m.state_at(t0).unwrap();
     let committed = m.slice(t0, t0 + cycle).unwrap();
@@ -213,6 +227,7 @@ fn desired(req: &VerifyRequest, ci: usize, stop: Option<&Trajectory>) -> Traject
 struct Campaign {
     tally: Tally,
     verdicts: [usize; 2],
+    reasons: std::collections::BTreeMap<String, usize>,
     clearance_checks: usize,
 }
 
@@ -229,7 +244,13 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
             let req = random_request(&model, &mut rng);
             let resp = v.verify(&req).expect("a valid request");
             for (ci, verdict) in resp.verdicts.iter().enumerate() {
-                total.lock().unwrap().verdicts[verdict.safe as usize] += 1;
+                {
+                    let mut t = total.lock().unwrap();
+                    t.verdicts[verdict.safe as usize] += 1;
+                    *t.reasons
+                        .entry(format!("{:?}", verdict.reason))
+                        .or_default() += 1;
+                }
                 let sets = verdict.sets.as_ref().unwrap();
                 if sets.is_empty() {
                     continue;
@@ -319,14 +340,15 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
     }
     let c = total.into_inner().unwrap();
     eprintln!(
-        "Monte Carlo: {} runs, {} sampled points, {} clearance checks, {} escapes {:?}; verdicts safe/unsafe {}/{}",
+        "Monte Carlo: {} runs, {} sampled points, {} clearance checks, {} escapes {:?}; verdicts safe/unsafe {}/{} {:?}",
         c.tally.runs,
         c.tally.points,
         c.clearance_checks,
         c.tally.escapes,
         c.tally.escapes_by,
         c.verdicts[1],
-        c.verdicts[0]
+        c.verdicts[0],
+        c.reasons
     );
     c
 }
@@ -401,6 +423,7 @@ fn tightness_report() {
         Ok("1ms") => Variant::Pd1ms,
         Ok("pid") => Variant::Pid4ms,
         Ok("noisy") => Variant::Pd8msNoisy,
+        Ok("exact") => Variant::Pd4msExact,
         _ => Variant::Pd4ms,
     };
     let v = verifier(variant);
@@ -415,9 +438,10 @@ fn tightness_report() {
         "frame origins, per axis (m)",
     ];
     let geometry = CartesianModel::new(&model);
+    let off_grid = std::env::var("TIGHTNESS_ON_GRID").is_err();
     for sc in 0..24 {
         let mut rng = Rng::new(0x7157 ^ (sc as u64).wrapping_mul(0x9E37_79B9));
-        let req = random_request(&model, &mut rng);
+        let req = random_request_with(&model, &mut rng, off_grid);
         let resp = v.verify(&req).unwrap();
         for (ci, verdict) in resp.verdicts.iter().enumerate() {
             let sets = verdict.sets.as_ref().unwrap();
@@ -512,7 +536,7 @@ fn tightness_report() {
         }
     }
     let mut report = format!(
-        "controller {variant:?}\n\n| quantity | intervals | median | p90 | max |\n|---|---|---|---|---|\n"
+        "controller {variant:?}, joins off the sample grid: {off_grid}\n\n| quantity | intervals | median | p90 | max |\n|---|---|---|---|---|\n"
     );
     for (k, name) in names.iter().enumerate() {
         let r = &mut ratios[k];

@@ -1,7 +1,9 @@
 // The verifier as the service builds it, for the benchmarks (included with
 // `include!`): `W` and torques from a cell table built once before timing.
 // BENCH_GRID = paper (default) | default | <spec>; BENCH_ENGINE = table
-// (default) | direct | intersection.
+// (default) | direct | intersection; BENCH_CONTROLLER = sampled (default: the
+// robot file's, the drive's 4 ms minor cycle with encoder noise) | continuous
+// (the idealised law of the paper, for the cost of the sampled-data bound).
 #[allow(dead_code)]
 pub fn verifier(
     model: std::sync::Arc<reachguard::robot::RobotModel>,
@@ -19,6 +21,21 @@ pub fn verifier(
         Ok("intersection") => TorqueEngine::intersection(table, &model).unwrap(),
         _ => TorqueEngine::table(table, &model).unwrap(),
     };
-    println!("bench verifier: grid {spec}, engine {}", engine.name());
-    reachguard::verify::Verifier::new(model, &inertia, engine, config).expect("a valid verifier")
+    // the same arm and table, another controller
+    let controlled = match std::env::var("BENCH_CONTROLLER").as_deref() {
+        Ok("continuous") => {
+            let mut m = (*model).clone();
+            m.controller.sample_time = 0.0;
+            m.controller.measurement_error.q.iter_mut().for_each(|x| *x = 0.0);
+            m.controller.measurement_error.qd.iter_mut().for_each(|x| *x = 0.0);
+            std::sync::Arc::new(m)
+        }
+        _ => model,
+    };
+    println!(
+        "bench verifier: grid {spec}, engine {}, minor cycle {} s",
+        engine.name(),
+        controlled.controller.sample_time
+    );
+    reachguard::verify::Verifier::new(controlled, &inertia, engine, config).expect("a valid verifier")
 }

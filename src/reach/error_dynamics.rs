@@ -162,12 +162,50 @@ enum Clock {
 enum InputTable {
     /// `acc[k][d] = U_k`.
     Continuous { acc: Vec<[Interval; DIRECTIONS]> },
-    /// Per position class `p` within a hold: `acc[p][h][d]` is the sum over
-    /// the `h` completed holds, `tail[p][d]` the current hold's part.
+    /// Per position class `p` within a hold: `ends[p][h][d]` and
+    /// `ends[p + 1][h][d]` are the sums over the `h` completed holds seen
+    /// through `M` at the class's two ends, `chord[p][h][d]` through its chord
+    /// error, `tail[p][d]` the current hold's part.
     Sampled {
-        acc: Vec<Vec<[Interval; DIRECTIONS]>>,
+        ends: Vec<Vec<[Interval; DIRECTIONS]>>,
+        chord: Vec<Vec<[Interval; DIRECTIONS]>>,
         tail: Vec<[f64; DIRECTIONS]>,
     },
+}
+
+impl InputTable {
+    /// The sampled input part's support along direction `d` at any time of
+    /// the segment of class `p` in hold `h`, for the phased bound `w`. The
+    /// set there is `M(τ) P(s_h) ⊕ P_hold(τ)`, and `v ↦ h_{P(s_h)}(v)` is convex,
+    /// so over `τ` it is at most its larger value at the class's two ends
+    /// plus its value along the chord error (sublinearity), plus the current
+    /// hold's part.
+    fn sampled_support(&self, p: usize, h: usize, d: usize, w: &InputPhases, ts: f64) -> f64 {
+        let InputTable::Sampled { ends, chord, tail } = self else {
+            unreachable!("a sampled table");
+        };
+        let iv = Interval::point;
+        let split = (w.split / ts).floor();
+        let phased = |acc: &Vec<[Interval; DIRECTIONS]>| -> Interval {
+            let u = |j: usize| acc[j.min(acc.len() - 1)][d];
+            // a NaN split (never produced) counts as "no second phase"
+            if split.is_nan() || split < 0.0 || (h as f64) < split {
+                return u(h) * iv(w.before);
+            }
+            // the holds from the split on (lags < h − split) are in the second phase
+            let late = u(h - split as usize);
+            let early = iv((u(h) - late).hi().max(0.0));
+            late * iv(w.after) + early * iv(w.before)
+        };
+        let current = if split.is_nan() || split < 0.0 || (h as f64) < split {
+            w.before
+        } else {
+            w.after
+        };
+        let a = phased(&ends[p]).hi();
+        let b = phased(&ends[p + 1]).hi();
+        (iv(a.max(b)) + phased(&chord[p]) + iv(tail[p][d]) * iv(current)).hi()
+    }
 }
 
 /// The precomputed reachable-set data of one joint.
@@ -558,16 +596,19 @@ impl JointErrorReach {
             Clock::Continuous => unreachable!("sampled"),
         };
         let poly = hold_polynomials(kp, kv, ki);
-        let class_mats: Vec<(IMat3, IMat3, IMat3, IMat3)> = classes
+        let class_mats: Vec<(IMat3, IMat3, IMat3)> = classes
             .iter()
             .map(|&(ta, tb)| {
-                let (ma, mb) = (hold_at(&poly, ta), hold_at(&poly, tb));
-                let dev = hold_chord_error(&poly, ta, tb);
-                // every M(τ) of the class: the hull of the ends plus the chord error
-                let hull = IMat3::from_fn(|r, c| ma[(r, c)].hull(mb[(r, c)]) + dev[(r, c)]);
-                (ma, mb, dev, hull)
+                (
+                    hold_at(&poly, ta),
+                    hold_at(&poly, tb),
+                    hold_chord_error(&poly, ta, tb),
+                )
             })
             .collect();
+        // the class ends: M(τ_p), p = 0 ..= classes (shared by neighbours)
+        let mut boundaries: Vec<IMat3> = class_mats.iter().map(|c| c.0).collect();
+        boundaries.push(class_mats.last().expect("a class").1);
         let psi = hold_at(&poly, ts);
         let dirs = directions(kp, kv, ki);
         let cs = input_box(ts);
@@ -576,15 +617,27 @@ impl JointErrorReach {
                 .map(|i| Interval::point(v[i].mag()) * Interval::point(c[i]))
                 .sum()
         };
+        let zero = vec![[Interval::ZERO; DIRECTIONS]];
+        let mut ends: Vec<Vec<[Interval; DIRECTIONS]>> = vec![zero.clone(); boundaries.len()];
+        let mut chord: Vec<Vec<[Interval; DIRECTIONS]>> = vec![zero; classes.len()];
         let mut power = IMat3::identity(); // Ψ^h
-        let mut acc: Vec<Vec<[Interval; DIRECTIONS]>> =
-            vec![vec![[Interval::ZERO; DIRECTIONS]]; classes.len()];
         let mut segments = Vec::with_capacity(steps * spi);
         let mut pulse: [Vec<f64>; DIRECTIONS] = Default::default();
+        // lag sums of the one-hold input set's support along (M Ψ^lag)ᵀ d
+        let push = |acc: &mut Vec<[Interval; DIRECTIONS]>, m: &IMat3| {
+            let last = *acc.last().expect("starts with zero");
+            let next: [Interval; DIRECTIONS] =
+                std::array::from_fn(|k| last[k] + weighted(&(m.transpose() * dirs[k]), &cs));
+            acc.push(next);
+        };
         for _ in 0..holds {
+            for (b, acc) in boundaries.iter().zip(ends.iter_mut()) {
+                push(acc, &(b * power));
+            }
             let mut hold_peak = [0.0f64; DIRECTIONS];
-            for (p, (ma, mb, dev, hull)) in class_mats.iter().enumerate() {
-                let (a_m, b_m, d_m, h_m) = (ma * power, mb * power, dev * power, hull * power);
+            for (p, (ma, mb, dev)) in class_mats.iter().enumerate() {
+                let (a_m, b_m, d_m) = (ma * power, mb * power, dev * power);
+                push(&mut chord[p], &d_m);
                 let forms: [Forms; DIRECTIONS] = std::array::from_fn(|k| {
                     let d = &dirs[k];
                     Forms::new(
@@ -593,11 +646,6 @@ impl JointErrorReach {
                         &(d_m.transpose() * d),
                     )
                 });
-                let last = *acc[p].last().expect("starts with zero");
-                // this hold's input, seen through M over the class `lag` holds later
-                let next: [Interval; DIRECTIONS] =
-                    std::array::from_fn(|k| last[k] + weighted(&(h_m.transpose() * dirs[k]), &cs));
-                acc[p].push(next);
                 for (k, f) in forms.iter().enumerate() {
                     let peak = f.peak();
                     let v = (0..ERR_DIM)
@@ -627,28 +675,14 @@ impl JointErrorReach {
                 std::array::from_fn(|k| weighted(&dirs[k], &c).hi())
             })
             .collect();
+        let table = InputTable::Sampled { ends, chord, tail };
         let input_gain = std::array::from_fn(|k| {
-            acc.iter()
-                .zip(&tail)
-                .map(|(a, t)| {
-                    (Interval::point(a.last().expect("non-empty")[k].hi()) + Interval::point(t[k]))
-                        .hi()
-                })
+            (0..classes.len())
+                .map(|p| table.sampled_support(p, holds, k, &InputPhases::constant(1.0), ts))
                 .fold(0.0, f64::max)
         });
         Ok(Self::finish(
-            kp,
-            kv,
-            ki,
-            segments,
-            spi,
-            InputTable::Sampled { acc, tail },
-            input_gain,
-            pulse,
-            clock,
-            dt,
-            ts,
-            steps,
+            kp, kv, ki, segments, spi, table, input_gain, pulse, clock, dt, ts, steps,
         ))
     }
 
@@ -762,24 +796,14 @@ impl JointErrorReach {
                 let early = p((u(k) - late).hi().max(0.0));
                 (late * p(w.after) + early * p(w.before)).hi()
             }
-            InputTable::Sampled { acc, tail } => {
+            InputTable::Sampled { .. } => {
                 let (class, hold) = match self.clock {
                     Clock::Fine { m } => (k % m, k / m),
                     Clock::Coarse { m } => (0, k * m + m - 1),
                     Clock::Continuous => unreachable!("sampled table"),
                 };
-                let a = &acc[class];
-                let u = |h: usize| a[h.min(a.len() - 1)][d];
-                let t = p(tail[class][d]);
-                let split = (w.split / self.sample_time).floor();
-                if split.is_nan() || split < 0.0 || (hold as f64) < split {
-                    return ((u(hold) + t) * p(w.before)).hi();
-                }
-                // the holds from the split on (lags < hold − split) and the
-                // current one are in the second phase
-                let late = u(hold - split as usize);
-                let early = p((u(hold) - late).hi().max(0.0));
-                ((late + t) * p(w.after) + early * p(w.before)).hi()
+                self.input
+                    .sampled_support(class, hold, d, w, self.sample_time)
             }
         }
     }
