@@ -9,7 +9,7 @@ mod common;
 use common::Rng;
 use nalgebra::Vector3;
 use reachguard::interval::Interval;
-use reachguard::reach::{CartesianModel, link_enclosures};
+use reachguard::reach::{CartesianModel, Linearization, link_enclosures};
 use reachguard::robot::{Data, RobotModel, forward_kinematics};
 
 fn random_box(model: &RobotModel, rng: &mut Rng, w: f64) -> Vec<Interval> {
@@ -58,6 +58,15 @@ fn link_bodies_stay_inside_their_enclosures() {
             .iter()
             .map(|e| dirs.iter().map(|&n| e.support(n, 1.0)).collect())
             .collect();
+        // the whole robot's support as the curtain test computes it (float
+        // sums with one widening), along scaled directions too
+        let lin = Linearization::new(&model, &geo, &mut idata, &qb);
+        let scale = [1.0, 0.37, 2.5, 1e-3, 40.0, 1.0, 1.0, 1.0];
+        let robot: Vec<f64> = dirs
+            .iter()
+            .zip(scale)
+            .map(|(n, s)| lin.max_support(n.map(|x| x * s), s))
+            .collect();
         for _ in 0..30 {
             let q: Vec<f64> = qb
                 .iter()
@@ -83,6 +92,12 @@ fn link_bodies_stay_inside_their_enclosures() {
                             v <= sup[k][d] + 1e-12,
                             "link {k} box {qb:?}: {v} > {}",
                             sup[k][d]
+                        );
+                        let sv = v * scale[d];
+                        assert!(
+                            sv <= robot[d] + 1e-12 * scale[d],
+                            "robot support, link {k} box {qb:?}: {sv} > {}",
+                            robot[d]
                         );
                     }
                     let c = zonos[k][ci].contains_point(&Vector3::new(ps[0], ps[1], ps[2]));

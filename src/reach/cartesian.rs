@@ -25,7 +25,7 @@
 // Index loops mirror the formulas (joints, directions, components).
 #![allow(clippy::needless_range_loop)]
 
-use crate::interval::Interval;
+use crate::interval::{Interval, round_up};
 use crate::robot::spatial::{Transform, V3};
 use crate::robot::{Data, RobotModel, forward_kinematics};
 use crate::zonotope::{Zonotope, ZonotopeError};
@@ -294,6 +294,7 @@ fn icross(a: V3<Interval>, b: V3<Interval>) -> V3<Interval> {
     crate::robot::spatial::cross(a, b)
 }
 
+#[cfg(test)]
 fn idot(a: &V3<Interval>, b: &V3<Interval>) -> Interval {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
@@ -304,26 +305,51 @@ fn idot(a: &V3<Interval>, b: &V3<Interval>) -> Interval {
 /// support queries for all links at once (the light-curtain test) and builds
 /// the per-link enclosures (the `sets` of a response).
 #[derive(Clone, Debug)]
-pub struct Linearization {
+pub struct Linearization<'g> {
     /// `p(c)` of every point.
     centers: Vec<V3<Interval>>,
+    /// Midpoints and radii of `centers` (for the float supports).
+    center_mr: Vec<([f64; 3], [f64; 3])>,
     /// The link moving each point (`None`: fixed).
     owners: Vec<Option<usize>>,
     /// Remainder-ball radius of every point, m.
     remainders: Vec<f64>,
     /// Joint axes `z_{i-1}` and points `o_{i-1}` on them.
     axes: Vec<(V3<Interval>, V3<Interval>)>,
+    /// Midpoints and radii of `axes`: `(ẑ, r_z, ô, r_o)`.
+    axes_mr: Vec<AxisMidRad>,
     /// Box radii, rad.
     r: Vec<f64>,
-    /// Per link, its capsules' segment ends (point indices) and radii.
-    links: Vec<Vec<(Vec<usize>, f64)>>,
+    /// The capsules (point indices per link).
+    geometry: &'g CartesianModel,
 }
 
-impl Linearization {
+/// A joint axis in midpoint–radius form: `z ∈ ẑ ± r_z`, `o ∈ ô ± r_o`
+/// componentwise.
+#[derive(Clone, Copy, Debug)]
+struct AxisMidRad {
+    z: [f64; 3],
+    z_rad: [f64; 3],
+    o: [f64; 3],
+    o_rad: [f64; 3],
+}
+
+fn mid_rad3(v: &V3<Interval>) -> ([f64; 3], [f64; 3]) {
+    let (a, b, c) = (v[0].mid_rad(), v[1].mid_rad(), v[2].mid_rad());
+    ([a.0, b.0, c.0], [a.1, b.1, c.1])
+}
+
+/// The relative widening of the float supports, `2⁻⁴⁷`: at least `2γ₂₇`,
+/// the longest chain of roundings in one term of [`Linearization::max_support`]
+/// for up to [`crate::robot::MAX_DOF`] joints (cross product 2, difference 1,
+/// dot 3, lever weight 1, the sum over `3 + n` terms).
+const SUPPORT_ERR: f64 = 7.105427357601002e-15;
+
+impl<'g> Linearization<'g> {
     /// Linearises `model` over the joint box `q` (rad).
     pub fn new(
         model: &RobotModel,
-        geometry: &CartesianModel,
+        geometry: &'g CartesianModel,
         data: &mut Data<Interval>,
         q: &[Interval],
     ) -> Self {
@@ -383,22 +409,23 @@ impl Linearization {
             }
             remainders.push((rho * Interval::point(0.5)).hi());
         }
+        let center_mr = centers.iter().map(mid_rad3).collect();
+        let axes_mr = axes
+            .iter()
+            .map(|(z, o)| {
+                let ((z, z_rad), (o, o_rad)) = (mid_rad3(z), mid_rad3(o));
+                AxisMidRad { z, z_rad, o, o_rad }
+            })
+            .collect();
         Linearization {
             centers,
+            center_mr,
             owners,
             remainders,
             axes,
+            axes_mr,
             r,
-            links: geometry
-                .links
-                .iter()
-                .map(|l| {
-                    l.capsules
-                        .iter()
-                        .map(|c| (c.ends.clone(), c.radius))
-                        .collect()
-                })
-                .collect(),
+            geometry,
         }
     }
 
@@ -406,11 +433,97 @@ impl Linearization {
     /// direction `n` with `|n| ≤ n_norm`: per point
     /// `nᵀp + Σ_i r_i |(n × z_i)·(p − o_i)| + ρ·|n|` (the support of its
     /// enclosure, since `nᵀ(z × d) = (n × z)·d`), the larger end per link, plus
-    /// the capsule radius.
+    /// the capsule radius. NaN-safe: a NaN reads as `+inf`.
     pub fn max_support(&self, n: [f64; 3], n_norm: f64) -> f64 {
+        let mut cache = vec![f64::NAN; self.centers.len()];
+        let mut best = f64::NEG_INFINITY;
+        for caps in &self.geometry.links {
+            for c in &caps.capsules {
+                let mut seg = f64::NEG_INFINITY;
+                for &e in &c.ends {
+                    if cache[e].is_nan() {
+                        cache[e] = self.point_support(e, n, n_norm);
+                    }
+                    seg = max_nan_up(seg, cache[e]);
+                }
+                let h = if seg.is_finite() {
+                    (Interval::point(seg) + Interval::point(c.radius) * Interval::point(n_norm))
+                        .hi()
+                } else {
+                    seg
+                };
+                best = max_nan_up(best, h);
+            }
+        }
+        best
+    }
+
+    /// The support of point `e`'s enclosure along `n` as a float sum with one
+    /// widening (as `error_dynamics`' box supports). With every input in
+    /// midpoint–radius form (`p ∈ p̂ ± r_p`, `z_i ∈ ẑ_i ± r_z`, `o_i ∈ ô_i ± r_o`)
+    /// and `L_i = (n × z_i)·(p − o_i)`:
+    /// `|L_i| ≤ |L̂_i| + γ·A_i + B_i`, where `L̂_i` is computed from the
+    /// midpoints in round-to-nearest, `A_i = Σ_c (|n|⊗|ẑ|)_c (|p̂_c| + |ô_c|)`
+    /// bounds its rounding (`(|n|⊗x)_c = |n_a| x_b + |n_b| x_a`, the absolute
+    /// cross product) and
+    /// `B_i = Σ_c (|n|⊗r_z)_c (|p̂ − ô|_c + r_p,c + r_o,c) + (|n|⊗|ẑ|)_c (r_p,c + r_o,c)`
+    /// the radii; `nᵀp ≤ nᵀp̂ + Σ|n_c| r_p,c`. The sum's own rounding (at most
+    /// 27 in a chain) is covered by `2⁻⁴⁷` of the absolute terms; underflow by
+    /// `TINY`s (products of these magnitudes never come near the subnormals).
+    fn point_support(&self, e: usize, n: [f64; 3], n_norm: f64) -> f64 {
+        let (p, p_rad) = &self.center_mr[e];
+        let na = n.map(f64::abs);
+        let mut centre = n[0] * p[0] + n[1] * p[1] + n[2] * p[2];
+        let mut abs = (n[0] * p[0]).abs() + (n[1] * p[1]).abs() + (n[2] * p[2]).abs();
+        let mut spread = na[0] * p_rad[0] + na[1] * p_rad[1] + na[2] * p_rad[2];
+        // the absolute cross product |n| ⊗ x
+        let across = |x: [f64; 3]| {
+            [
+                na[1] * x[2] + na[2] * x[1],
+                na[2] * x[0] + na[0] * x[2],
+                na[0] * x[1] + na[1] * x[0],
+            ]
+        };
+        if let Some(k) = self.owners[e] {
+            for i in 0..=k {
+                let ri = self.r[i];
+                if ri <= 0.0 {
+                    continue;
+                }
+                let ax = &self.axes_mr[i];
+                let (z, o) = (ax.z, ax.o);
+                let u = [
+                    n[1] * z[2] - n[2] * z[1],
+                    n[2] * z[0] - n[0] * z[2],
+                    n[0] * z[1] - n[1] * z[0],
+                ];
+                let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                let lever = (u[0] * d[0] + u[1] * d[1] + u[2] * d[2]).abs();
+                let uz = across(z.map(f64::abs));
+                let ur = across(ax.z_rad);
+                let mut a_i = 0.0;
+                let mut b_i = 0.0;
+                for c in 0..3 {
+                    let rd = p_rad[c] + ax.o_rad[c];
+                    a_i += uz[c] * (p[c].abs() + o[c].abs());
+                    b_i += ur[c] * (d[c].abs() + rd) + uz[c] * rd;
+                }
+                centre += ri * lever;
+                abs += ri * (lever + a_i);
+                spread += ri * b_i;
+            }
+        }
+        let rho = self.remainders[e] * n_norm;
+        let err = (abs + spread + rho) * SUPPORT_ERR + 64.0 * crate::interval::TINY;
+        round_up(centre + spread + rho + err)
+    }
+
+    /// [`Linearization::max_support`] in outward-rounded interval arithmetic
+    /// (the reference the float sums are tested against).
+    #[cfg(test)]
+    fn max_support_intervals(&self, n: [f64; 3], n_norm: f64) -> f64 {
         let ni = n.map(Interval::point);
         let nn = Interval::point(n_norm);
-        // u_i = n × z_i and u_i·o_i, once per direction
         let u: Vec<(V3<Interval>, Interval)> = self
             .axes
             .iter()
@@ -439,18 +552,20 @@ impl Linearization {
                 (h + Interval::point(rho) * nn).hi()
             })
             .collect();
-        self.links
+        self.geometry
+            .links
             .iter()
-            .flatten()
-            .map(|(ends, radius)| {
-                let seg = ends
+            .flat_map(|l| &l.capsules)
+            .map(|c| {
+                let seg = c
+                    .ends
                     .iter()
                     .map(|&e| point_support[e])
                     .fold(f64::NEG_INFINITY, max_nan_up);
                 if !seg.is_finite() {
                     return seg;
                 }
-                (Interval::point(seg) + Interval::point(*radius) * nn).hi()
+                (Interval::point(seg) + Interval::point(c.radius) * nn).hi()
             })
             .fold(f64::NEG_INFINITY, max_nan_up)
     }
@@ -484,14 +599,16 @@ impl Linearization {
 
     /// The per-link enclosures (for output and zonotope tests).
     pub fn enclosures(&self) -> Vec<LinkEnclosure> {
-        self.links
+        self.geometry
+            .links
             .iter()
-            .map(|caps| LinkEnclosure {
-                capsules: caps
+            .map(|l| LinkEnclosure {
+                capsules: l
+                    .capsules
                     .iter()
-                    .map(|(ends, radius)| CapsuleEnclosure {
-                        ends: ends.iter().map(|&e| self.point_enclosure(e)).collect(),
-                        radius: *radius,
+                    .map(|c| CapsuleEnclosure {
+                        ends: c.ends.iter().map(|&e| self.point_enclosure(e)).collect(),
+                        radius: c.radius,
                     })
                     .collect(),
             })
@@ -543,9 +660,169 @@ mod tests {
         };
         let h = link.support([1.0, 0.0, 0.0], 1.0);
         assert!(h == f64::INFINITY, "{h}");
+        // the float support of a linearisation with an unbounded point
+        let model = RobotModel::puma560();
+        let geo = CartesianModel::new(&model);
+        let mut data = Data::<Interval>::new(&model);
+        let q = vec![Interval::point(0.3); 6];
+        let mut lin = Linearization::new(&model, &geo, &mut data, &q);
+        let e = geo.links[2].capsules[0].ends[0];
+        lin.center_mr[e].1[0] = f64::INFINITY;
+        assert_eq!(lin.max_support([0.0, 1.0, 0.0], 1.0), f64::INFINITY);
+        lin.center_mr[e].0[1] = f64::NAN;
+        assert_eq!(lin.max_support([0.0, 1.0, 0.0], 1.0), f64::INFINITY);
         // without capsules a link has no body: −∞, it cannot collide
         let none = LinkEnclosure { capsules: vec![] };
         assert_eq!(none.support([1.0, 0.0, 0.0], 1.0), f64::NEG_INFINITY);
         assert!(none.zonotope().unwrap().is_none());
+    }
+
+    fn xorshift(seed: &mut u64) -> f64 {
+        *seed ^= *seed << 13;
+        *seed ^= *seed >> 7;
+        *seed ^= *seed << 17;
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The float supports agree with the interval reference to rounding
+    /// (both are sound bounds of the same quantity), over random boxes of the
+    /// PUMA and directions of many lengths.
+    #[test]
+    fn float_supports_agree_with_intervals() {
+        let model = RobotModel::puma560();
+        let geo = CartesianModel::new(&model);
+        let mut data = Data::<Interval>::new(&model);
+        let mut seed = 0x51ed_2701_u64;
+        for round in 0..2000 {
+            let w = [0.0, 1e-6, 0.004, 0.05, 0.4][round % 5];
+            let q: Vec<Interval> = model
+                .links
+                .iter()
+                .map(|l| {
+                    let a = l.limits.q_min
+                        + xorshift(&mut seed) * (l.limits.q_max - l.limits.q_min - w);
+                    Interval::new(a, a + w * xorshift(&mut seed)).unwrap()
+                })
+                .collect();
+            let lin = Linearization::new(&model, &geo, &mut data, &q);
+            let s = 10f64.powf(6.0 * xorshift(&mut seed) - 3.0);
+            let mut n = [0.0; 3];
+            for c in &mut n {
+                // zeros (axis-aligned curtains) are common
+                *c = if xorshift(&mut seed) < 0.2 {
+                    0.0
+                } else {
+                    s * (2.0 * xorshift(&mut seed) - 1.0)
+                };
+            }
+            let norm = Interval::point(n[0]).sqr()
+                + Interval::point(n[1]).sqr()
+                + Interval::point(n[2]).sqr();
+            let nn = norm.sqrt().hi();
+            let (f, i) = (lin.max_support(n, nn), lin.max_support_intervals(n, nn));
+            assert!(
+                (f - i).abs() <= 1e-12 * (1.0 + i.abs()),
+                "box {q:?} n {n:?}: float {f} vs intervals {i}"
+            );
+        }
+    }
+
+    /// With every centre and axis widened to intervals of radius up to 1 mm
+    /// (so that the radius terms `B_i` matter), the float support bounds the
+    /// exact value of `nᵀp + Σ r_i |(n × z_i)·(p − o_i)| + ρ|n|` at random
+    /// members and corners (evaluated in interval arithmetic at the member).
+    #[test]
+    fn float_supports_bound_wide_inputs() {
+        let model = RobotModel::puma560();
+        let geo = CartesianModel::new(&model);
+        let mut data = Data::<Interval>::new(&model);
+        let mut seed = 0x0dd_ba11_u64;
+        for _ in 0..300 {
+            let q: Vec<Interval> = model
+                .links
+                .iter()
+                .map(|l| {
+                    let a = l.limits.q_min
+                        + xorshift(&mut seed) * (l.limits.q_max - l.limits.q_min - 0.1);
+                    Interval::new(a, a + 0.1 * xorshift(&mut seed)).unwrap()
+                })
+                .collect();
+            let mut lin = Linearization::new(&model, &geo, &mut data, &q);
+            let widen = |v: &mut V3<Interval>, seed: &mut u64| {
+                for x in v.iter_mut() {
+                    let r = 1e-3 * xorshift(seed);
+                    *x = Interval::new(x.lo() - r, x.hi() + r).unwrap();
+                }
+            };
+            for p in lin.centers.iter_mut() {
+                widen(p, &mut seed);
+            }
+            for (z, o) in lin.axes.iter_mut() {
+                widen(z, &mut seed);
+                widen(o, &mut seed);
+            }
+            lin.center_mr = lin.centers.iter().map(mid_rad3).collect();
+            lin.axes_mr = lin
+                .axes
+                .iter()
+                .map(|(z, o)| {
+                    let ((z, z_rad), (o, o_rad)) = (mid_rad3(z), mid_rad3(o));
+                    AxisMidRad { z, z_rad, o, o_rad }
+                })
+                .collect();
+            let n = [
+                2.0 * xorshift(&mut seed) - 1.0,
+                if xorshift(&mut seed) < 0.3 {
+                    0.0
+                } else {
+                    2.0 * xorshift(&mut seed) - 1.0
+                },
+                2.0 * xorshift(&mut seed) - 1.0,
+            ];
+            let nn = 2.0;
+            let pick = |x: Interval, seed: &mut u64| -> f64 {
+                match (xorshift(seed) * 3.0) as u32 {
+                    0 => x.lo(),
+                    1 => x.hi(),
+                    _ => (x.lo() + xorshift(seed) * (x.hi() - x.lo())).clamp(x.lo(), x.hi()),
+                }
+            };
+            for _ in 0..20 {
+                let axes: Vec<(V3<Interval>, V3<Interval>)> = lin
+                    .axes
+                    .iter()
+                    .map(|(z, o)| {
+                        (
+                            z.map(|x| Interval::point(pick(x, &mut seed))),
+                            o.map(|x| Interval::point(pick(x, &mut seed))),
+                        )
+                    })
+                    .collect();
+                for caps in &geo.links {
+                    for c in &caps.capsules {
+                        for &e in &c.ends {
+                            let p = lin.centers[e].map(|x| Interval::point(pick(x, &mut seed)));
+                            let ni = n.map(Interval::point);
+                            let mut h = idot(&ni, &p);
+                            if let Some(k) = lin.owners[e] {
+                                for i in 0..=k {
+                                    let (z, o) = axes[i];
+                                    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+                                    let lever = idot(&icross(ni, z), &d);
+                                    h += Interval::point(lever.mag()) * Interval::point(lin.r[i]);
+                                }
+                            }
+                            h += Interval::point(lin.remainders[e]) * Interval::point(nn);
+                            let f = lin.point_support(e, n, nn);
+                            assert!(
+                                h.hi() <= f,
+                                "point {e}: member value {} > float support {f}",
+                                h.hi()
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 }
