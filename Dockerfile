@@ -14,21 +14,20 @@ FROM rust:1.95-bookworm AS build
 WORKDIR /src
 
 # 1. Dependencies only, cached until a manifest, the lock file, the build
-#    script or the proto contract changes: the workspace manifests (members
-#    `.` and `client/`) with stub targets. Every target the manifests declare
-#    explicitly (the three `[[bench]]`s) needs a file, or cargo refuses the
-#    manifest. build.rs and proto/ are real: the build script compiles the
-#    proto with protox (no system protoc).
+#    script or the proto contract changes: the workspace manifests with stub
+#    targets. Every target the manifests declare needs a file, or cargo
+#    refuses the manifest; scripts/docker-stubs.sh writes them from the
+#    manifests (nothing to keep in step by hand). build.rs and proto/ are
+#    real: the build script compiles the proto with protox (no system protoc).
+#    `.ci/run` replays this stage's COPY lines and RUN command outside Docker
+#    (scripts/docker-deps-check.sh), so it cannot rot unnoticed.
 COPY Cargo.toml Cargo.lock build.rs ./
 COPY client/Cargo.toml client/Cargo.toml
 COPY proto proto
-RUN mkdir -p src client/src benches \
-    && echo 'fn main() {}' > src/main.rs \
-    && touch src/lib.rs \
-    && echo 'fn main() {}' > client/src/main.rs \
-    && for b in dynamics cells verify; do echo 'fn main() {}' > "benches/$b.rs"; done \
+COPY scripts/docker-stubs.sh scripts/docker-stubs.sh
+RUN sh scripts/docker-stubs.sh \
     && cargo build --release --locked --bin reachguard \
-    && rm -rf src client/src benches
+    && sh scripts/docker-stubs.sh --clean
 
 # 2. The real sources. COPY keeps the files' modification times, which may be
 #    older than the stub build's outputs: touch the crate roots so cargo

@@ -145,6 +145,7 @@ async fn reflection_lists_the_services_and_serves_their_descriptors() {
         panic!("expected a service list, got {r:?}");
     };
     let names: Vec<&str> = list.service.iter().map(|s| s.name.as_str()).collect();
+    // (each reflection version lists itself; v1alpha is tested below)
     for want in [VERIFIER, HEALTH, "grpc.reflection.v1.ServerReflection"] {
         assert!(names.contains(&want), "{want} in {names:?}");
     }
@@ -437,4 +438,69 @@ async fn overall_health_is_not_serving_while_the_table_builds() {
         ServingStatus::NotServing,
         "overall health while /readyz says 503"
     );
+}
+
+/// The older reflection protocol (v1alpha), which Python's grpcio-reflection,
+/// Postman, evans and older grpcurl builds speak, lists the services and
+/// serves the Verifier's file too.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn reflection_v1alpha_is_served() {
+    use tonic_reflection::pb::v1alpha::ServerReflectionRequest as AlphaMessage;
+    use tonic_reflection::pb::v1alpha::server_reflection_client::ServerReflectionClient as AlphaClient;
+    use tonic_reflection::pb::v1alpha::server_reflection_request::MessageRequest as AlphaRequest;
+    use tonic_reflection::pb::v1alpha::server_reflection_response::MessageResponse as AlphaResponse;
+
+    let s = start(config(&[])).await;
+    let mut client = AlphaClient::new(channel(&s).await);
+    let ask = |m: AlphaRequest| {
+        tokio_stream::iter(vec![AlphaMessage {
+            host: String::new(),
+            message_request: Some(m),
+        }])
+    };
+    let r = client
+        .server_reflection_info(ask(AlphaRequest::ListServices(String::new())))
+        .await
+        .expect("v1alpha is routed")
+        .into_inner()
+        .message()
+        .await
+        .unwrap()
+        .expect("one reply");
+    let Some(AlphaResponse::ListServicesResponse(list)) = r.message_response else {
+        panic!("expected a service list, got {r:?}");
+    };
+    let names: Vec<&str> = list.service.iter().map(|s| s.name.as_str()).collect();
+    for want in [VERIFIER, HEALTH, "grpc.reflection.v1alpha.ServerReflection"] {
+        assert!(names.contains(&want), "{want} in {names:?}");
+    }
+    let r = client
+        .server_reflection_info(ask(AlphaRequest::FileContainingSymbol(
+            "reachguard.v1.VerifyRequest".to_string(),
+        )))
+        .await
+        .unwrap()
+        .into_inner()
+        .message()
+        .await
+        .unwrap()
+        .expect("one reply");
+    let Some(AlphaResponse::FileDescriptorResponse(fd)) = r.message_response else {
+        panic!("expected a file descriptor, got {r:?}");
+    };
+    let files: Vec<String> = fd
+        .file_descriptor_proto
+        .iter()
+        .map(|b| {
+            FileDescriptorProto::decode(b.as_slice())
+                .unwrap()
+                .name()
+                .to_string()
+        })
+        .collect();
+    assert!(
+        files.iter().any(|f| f == "reachguard/v1/verifier.proto"),
+        "{files:?}"
+    );
+    s.stop().await.unwrap();
 }

@@ -7,4 +7,4 @@
 
 mod light_curtain;
 
-pub use light_curtain::{HumanError, LightCurtain, LightCurtains};
+pub use light_curtain::{HumanError, LightCurtain, LightCurtains, NORMAL_TOLERANCE};

@@ -171,13 +171,22 @@ impl Server {
         let grpc = VerifierServer::new(GrpcVerifier::new(state.clone(), stop_rx.clone()))
             .max_decoding_message_size(limit)
             .max_encoding_message_size(64 << 20);
-        let reflection = tonic_reflection::server::Builder::configure()
-            .register_encoded_file_descriptor_set(super::proto::FILE_DESCRIPTOR_SET)
-            .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+        // reflection v1 and v1alpha: Python's grpcio-reflection, Postman,
+        // evans and older grpcurl builds ask v1alpha only
+        let reflection = || {
+            tonic_reflection::server::Builder::configure()
+                .register_encoded_file_descriptor_set(super::proto::FILE_DESCRIPTOR_SET)
+                .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
+        };
+        let reflection_v1 = reflection()
             .build_v1()
             .map_err(|e| ServeError::Config(format!("reflection: {e}")))?;
+        let reflection_v1alpha = reflection()
+            .build_v1alpha()
+            .map_err(|e| ServeError::Config(format!("reflection v1alpha: {e}")))?;
         let grpc_routes = Routes::new(health_service)
-            .add_service(reflection)
+            .add_service(reflection_v1)
+            .add_service(reflection_v1alpha)
             .add_service(grpc);
         let grpc_router = || {
             grpc_routes
