@@ -316,6 +316,19 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
             .get("reachguard-field")
             .map(|v| v.to_str().unwrap().to_string());
         assert_eq!(f.as_deref(), Some(*field), "{what}: gRPC {err:?}");
+        // the same field as a google.rpc.BadRequest violation in the details
+        let bad = tonic_types::StatusExt::get_details_bad_request(&err)
+            .unwrap_or_else(|| panic!("{what}: no BadRequest details in {err:?}"));
+        assert_eq!(bad.field_violations.len(), 1, "{what}: {bad:?}");
+        assert_eq!(bad.field_violations[0].field, *field, "{what}");
+        assert!(
+            !bad.field_violations[0].description.is_empty()
+                && err
+                    .message()
+                    .ends_with(&bad.field_violations[0].description),
+            "{what}: {bad:?} vs {}",
+            err.message()
+        );
         assert!(
             err.message().starts_with(field),
             "{what}: {}",

@@ -47,6 +47,19 @@ async fn health_status(client: &mut HealthClient<Channel>, service: &str) -> Ser
     ServingStatus::try_from(r.status).unwrap()
 }
 
+/// The names of the encoded file descriptors of a reflection reply.
+fn file_names(files: &[Vec<u8>]) -> Vec<String> {
+    files
+        .iter()
+        .map(|b| {
+            FileDescriptorProto::decode(b.as_slice())
+                .expect("a file descriptor")
+                .name()
+                .to_string()
+        })
+        .collect()
+}
+
 /// One reflection request on its own stream; the one response.
 async fn reflect(
     client: &mut ServerReflectionClient<Channel>,
@@ -191,16 +204,7 @@ async fn reflection_lists_the_services_and_serves_their_descriptors() {
         let Some(MessageResponse::FileDescriptorResponse(fd)) = r.message_response else {
             panic!("{symbol}: expected a file descriptor, got {r:?}");
         };
-        let names: Vec<String> = fd
-            .file_descriptor_proto
-            .iter()
-            .map(|b| {
-                FileDescriptorProto::decode(b.as_slice())
-                    .unwrap()
-                    .name()
-                    .to_string()
-            })
-            .collect();
+        let names = file_names(&fd.file_descriptor_proto);
         assert!(
             names.iter().any(|n| n == "reachguard/v1/verifier.proto"),
             "{symbol}: {names:?}"
@@ -488,16 +492,7 @@ async fn reflection_v1alpha_is_served() {
     let Some(AlphaResponse::FileDescriptorResponse(fd)) = r.message_response else {
         panic!("expected a file descriptor, got {r:?}");
     };
-    let files: Vec<String> = fd
-        .file_descriptor_proto
-        .iter()
-        .map(|b| {
-            FileDescriptorProto::decode(b.as_slice())
-                .unwrap()
-                .name()
-                .to_string()
-        })
-        .collect();
+    let files = file_names(&fd.file_descriptor_proto);
     assert!(
         files.iter().any(|f| f == "reachguard/v1/verifier.proto"),
         "{files:?}"

@@ -186,11 +186,23 @@ impl IntoResponse for ServiceError {
 }
 
 impl From<ServiceError> for tonic::Status {
+    /// The code and `field: message`; for bad input also the field in the
+    /// `reachguard-field` trailer and as a `google.rpc.BadRequest` field
+    /// violation in the status details (the richer error model).
     fn from(e: ServiceError) -> Self {
-        let mut s = tonic::Status::new(e.code(), e.to_string());
-        if let (false, Ok(v)) = (e.field().is_empty(), e.field().parse()) {
-            s.metadata_mut().insert("reachguard-field", v);
+        use tonic_types::{ErrorDetails, StatusExt};
+        let mut metadata = tonic::metadata::MetadataMap::new();
+        if e.field().is_empty() {
+            return tonic::Status::new(e.code(), e.to_string());
         }
-        s
+        if let Ok(v) = e.field().parse() {
+            metadata.insert("reachguard-field", v);
+        }
+        tonic::Status::with_error_details_and_metadata(
+            e.code(),
+            e.to_string(),
+            ErrorDetails::with_bad_request_violation(e.field(), e.message()),
+            metadata,
+        )
     }
 }

@@ -16,7 +16,8 @@ JSON parser, and checks:
 * the example is the REST example (`example.json`) in that mapping;
 * Verify answers the example with two verdicts, `follow` unsafe by collision
   and `stop` safe, `selected = 1`;
-* a request without `human` is INVALID_ARGUMENT naming the field;
+* a request without `human` is INVALID_ARGUMENT naming the field, also as a
+  `google.rpc.BadRequest` field violation in the status details;
 * GetRobot describes six joints.
 
 Exit status 0 on success; any failed check raises.
@@ -28,7 +29,9 @@ import sys
 
 import grpc
 from google.protobuf import descriptor_pool, json_format, message_factory
+from google.rpc import error_details_pb2
 from grpc_health.v1 import health_pb2, health_pb2_grpc
+from grpc_status import rpc_status
 from grpc_reflection.v1alpha.proto_reflection_descriptor_database import (
     ProtoReflectionDescriptorDatabase,
 )
@@ -109,7 +112,13 @@ def main(addr: str) -> None:
     except grpc.RpcError as e:
         assert e.code() == grpc.StatusCode.INVALID_ARGUMENT, e
         assert "human" in e.details(), e.details()
-        print("without human:", e.code().name, e.details())
+        # the richer error model: a google.rpc.BadRequest naming the field
+        status = rpc_status.from_call(e)
+        assert status is not None, "no grpc-status-details-bin"
+        bad = error_details_pb2.BadRequest()
+        assert any(d.Unpack(bad) for d in status.details), status
+        assert [v.field for v in bad.field_violations] == ["human"], bad
+        print("without human:", e.code().name, e.details(), "| BadRequest:", bad.field_violations[0].field)
     else:
         raise AssertionError("a request without human was verified")
 
