@@ -12,7 +12,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use reachguard::config::ServiceConfig;
 use reachguard::robot::RobotModel;
 use reachguard::service::Server;
-use reachguard::service::convert::request_to_proto;
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 
@@ -77,7 +76,7 @@ fn bench_service(c: &mut Criterion) {
 
     for (name, req) in requests::cases() {
         let json = serde_json::to_string(&req).unwrap();
-        let msg = request_to_proto(&req);
+        let msg = pb::VerifyRequest::from(&req);
         let rest_call = || async {
             let r = http.post(&url).body(json.clone()).send().await.unwrap();
             assert_eq!(r.status(), 200);

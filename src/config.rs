@@ -185,7 +185,7 @@ impl Default for TableConfig {
 }
 
 /// The torque engine (`table.engine`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum EngineKind {
     /// The cell table's interval enclosures (`"table"`).

@@ -26,6 +26,7 @@ pub mod interval;
 pub mod reach;
 pub mod robot;
 pub mod scalar;
+pub mod schema;
 pub mod service;
 pub mod trajectory;
 pub mod verify;

@@ -9,7 +9,7 @@ mod common;
 use reachguard::robot::{Capsule, Data, PUMA560_TOML, RobotModel, forward_kinematics};
 use reachguard::trajectory::{Piece, Trajectory};
 use reachguard::verify::{
-    CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifierConfig, VerifyRequest,
+    Candidate, Human, LightCurtain, MeasuredState, Options, VerifierConfig, VerifyRequest,
 };
 
 /// Distance from `p` to the segment `a–b`.
@@ -129,7 +129,7 @@ fn the_upper_arm_beside_the_dh_line_is_not_ignored() {
     let q = [1.813, 0.091, -0.633, 0.21, -0.014, -0.05];
     let rest = |t: f64| Trajectory::single(Piece::constant(t, &q).unwrap());
     let req = VerifyRequest {
-        state: StateIn {
+        state: MeasuredState {
             q: q.to_vec(),
             qd: vec![0.0; 6],
             integral: None,
@@ -137,19 +137,19 @@ fn the_upper_arm_beside_the_dh_line_is_not_ignored() {
         state_uncertainty: None,
         committed: rest(0.1),
         candidates: vec![
-            CandidateIn {
+            Candidate {
                 name: "follow".into(),
                 trajectory: Some(rest(0.1)),
                 stop: false,
             },
-            CandidateIn {
+            Candidate {
                 name: "stop".into(),
                 trajectory: None,
                 stop: true,
             },
         ],
-        human: HumanIn {
-            light_curtains: vec![LightCurtainIn {
+        human: Human {
+            light_curtains: vec![LightCurtain {
                 normal: [1.0, 0.0, 0.0],
                 offset: 0.78,
                 since_interrupted: None,
@@ -157,7 +157,7 @@ fn the_upper_arm_beside_the_dh_line_is_not_ignored() {
             v_max: Some(2.0),
             response_time: Some(0.05),
         },
-        options: OptionsIn {
+        options: Options {
             include_sets: false,
         },
     };

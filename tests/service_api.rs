@@ -11,7 +11,6 @@ use std::time::Duration;
 
 use common::scenario::{curtain_x, master, request_along};
 use common::service::{TestServer, config, start};
-use reachguard::service::convert::{request_to_proto, response_from_proto};
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 use reachguard::verify::{VerifyRequest, VerifyResponse};
@@ -98,11 +97,11 @@ async fn scenarios_give_identical_verdicts_over_rest_grpc_and_the_stream() {
             "{name}: REST differs from in-process"
         );
         let g = client
-            .verify(request_to_proto(req))
+            .verify(pb::VerifyRequest::from(req))
             .await
             .unwrap()
             .into_inner();
-        let g = without_time(response_from_proto(g).unwrap());
+        let g = without_time(VerifyResponse::try_from(g).unwrap());
         assert_eq!(g, local, "{name}: gRPC differs from in-process");
         expected.push(local);
     }
@@ -128,7 +127,7 @@ async fn scenarios_give_identical_verdicts_over_rest_grpc_and_the_stream() {
     let outbound: Vec<pb::VerifyRequest> = reqs
         .iter()
         .chain(reqs.iter())
-        .map(|(_, r)| request_to_proto(r))
+        .map(|(_, r)| pb::VerifyRequest::from(r))
         .collect();
     let mut replies = client
         .verify_stream(tokio_stream::iter(outbound))
@@ -140,7 +139,7 @@ async fn scenarios_give_identical_verdicts_over_rest_grpc_and_the_stream() {
         let Some(pb::stream_reply::Outcome::Response(r)) = reply.outcome else {
             panic!("reply {i}: {reply:?}");
         };
-        let r = without_time(response_from_proto(r).unwrap());
+        let r = without_time(VerifyResponse::try_from(r).unwrap());
         assert_eq!(r, expected[i % reqs.len()], "stream reply {i}");
         i += 1;
     }
@@ -167,7 +166,11 @@ async fn a_stop_beyond_the_motor_torques_is_torque_limit_over_the_service() {
     for v in body["verdicts"].as_array().unwrap() {
         assert_eq!(v["reason"], "torque_limit", "{v}");
     }
-    let g = grpc(&s).await.verify(request_to_proto(&req)).await.unwrap();
+    let g = grpc(&s)
+        .await
+        .verify(pb::VerifyRequest::from(&req))
+        .await
+        .unwrap();
     for v in &g.get_ref().verdicts {
         assert_eq!(v.reason(), pb::Reason::TorqueLimit);
     }
@@ -195,13 +198,13 @@ fn bad_requests() -> Vec<(&'static str, VerifyRequest, &'static str)> {
         r.state.integral = Some(vec![0.1; 6])
     });
     add("negative uncertainty", "state_uncertainty.q[1]", &|r| {
-        r.state_uncertainty = Some(reachguard::verify::UncertaintyIn {
+        r.state_uncertainty = Some(reachguard::verify::StateUncertainty {
             q: vec![0.0, -1e-3, 0.0, 0.0, 0.0, 0.0],
             qd: vec![0.0; 6],
         })
     });
     add("short uncertainty", "state_uncertainty.qd", &|r| {
-        r.state_uncertainty = Some(reachguard::verify::UncertaintyIn {
+        r.state_uncertainty = Some(reachguard::verify::StateUncertainty {
             q: vec![0.0; 6],
             qd: vec![0.0; 5],
         })
@@ -272,7 +275,7 @@ fn bad_requests() -> Vec<(&'static str, VerifyRequest, &'static str)> {
         "uncertainty below the floor",
         "state_uncertainty.q[0]",
         &|r| {
-            r.state_uncertainty = Some(reachguard::verify::UncertaintyIn {
+            r.state_uncertainty = Some(reachguard::verify::StateUncertainty {
                 q: vec![0.0; 6],
                 qd: vec![1e-4; 6],
             })
@@ -309,7 +312,10 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
         assert_eq!(body["field"], *field, "{what}: REST {body}");
         assert!(!body["error"].as_str().unwrap().is_empty(), "{what}");
         assert_eq!(body["code"], "INVALID_ARGUMENT", "{what}");
-        let err = client.verify(request_to_proto(req)).await.unwrap_err();
+        let err = client
+            .verify(pb::VerifyRequest::from(req))
+            .await
+            .unwrap_err();
         assert_eq!(err.code(), tonic::Code::InvalidArgument, "{what}: {err:?}");
         let f = err
             .metadata()
@@ -381,7 +387,7 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
     let (_, resp) = rest_verify(&s, v.to_string()).await;
     assert!(resp["error"].as_str().unwrap().contains("state"), "{resp}");
     // over gRPC, a request without a Human message is refused the same way
-    let mut m = request_to_proto(&cases[0].1);
+    let mut m = pb::VerifyRequest::from(&cases[0].1);
     m.state.as_mut().unwrap().q[2] = 0.0;
     m.human = None;
     let err = client.verify(m).await.unwrap_err();
@@ -398,7 +404,10 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
     let mut big = cases[0].1.clone();
     big.state.q[2] = 0.0;
     big.candidates[0].name = "x".repeat(70_000);
-    let err = client.verify(request_to_proto(&big)).await.unwrap_err();
+    let err = client
+        .verify(pb::VerifyRequest::from(&big))
+        .await
+        .unwrap_err();
     assert!(
         matches!(
             err.code(),
@@ -411,10 +420,13 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
     let ok = &scenarios()[0].1;
     let (status, _) = rest_verify(&s, serde_json::to_string(ok).unwrap()).await;
     assert_eq!(status, 200);
-    client.verify(request_to_proto(ok)).await.unwrap();
+    client.verify(pb::VerifyRequest::from(ok)).await.unwrap();
 
     // a bad request on the stream gets an error reply and the stream goes on
-    let msgs = vec![request_to_proto(&cases[0].1), request_to_proto(ok)];
+    let msgs = vec![
+        pb::VerifyRequest::from(&cases[0].1),
+        pb::VerifyRequest::from(ok),
+    ];
     let mut replies = client
         .verify_stream(tokio_stream::iter(msgs))
         .await
@@ -484,7 +496,7 @@ async fn beyond_the_concurrency_limit_requests_get_503_and_resource_exhausted() 
     let client = grpc(&s).await;
     let calls = (0..16).map(|_| {
         let mut c = client.clone();
-        let req = request_to_proto(&heavy_request());
+        let req = pb::VerifyRequest::from(&heavy_request());
         async move { c.verify(req).await.map(|_| ()).map_err(|e| e.code()) }
     });
     let results = futures_join(calls.collect()).await;
@@ -522,14 +534,17 @@ async fn a_missed_deadline_is_504_and_deadline_exceeded_never_a_verdict() {
     assert_eq!(body["code"], "DEADLINE_EXCEEDED");
     assert!(body.get("verdicts").is_none());
     let mut client = grpc(&s).await;
-    let err = client.verify(request_to_proto(&req)).await.unwrap_err();
+    let err = client
+        .verify(pb::VerifyRequest::from(&req))
+        .await
+        .unwrap_err();
     assert_eq!(err.code(), tonic::Code::DeadlineExceeded, "{err:?}");
     drop(s);
 
     // the client's grpc-timeout shortens a generous configured deadline
     let s = start(config(&["server.deadline_ms=60000"])).await;
     let mut client = grpc(&s).await;
-    let mut r = tonic::Request::new(request_to_proto(&req));
+    let mut r = tonic::Request::new(pb::VerifyRequest::from(&req));
     r.set_timeout(Duration::from_millis(3));
     let err = client.verify(r).await.unwrap_err();
     assert!(
@@ -537,7 +552,7 @@ async fn a_missed_deadline_is_504_and_deadline_exceeded_never_a_verdict() {
         "{err:?}"
     );
     // and without it the same request is verified
-    client.verify(request_to_proto(&req)).await.unwrap();
+    client.verify(pb::VerifyRequest::from(&req)).await.unwrap();
 }
 
 // -3.14 is the example configuration, not an approximation of π

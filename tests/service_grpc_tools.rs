@@ -6,13 +6,11 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use common::service::{TestServer, config, start, start_unready, wait_ready};
+use common::service::{TempTable, TestServer, config, start, start_unready, wait_ready};
 use prost::Message;
-use reachguard::service::convert::request_to_proto;
+use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 use serde_json::Value;
 use tonic::transport::Channel;
@@ -250,30 +248,6 @@ async fn reflection_lists_the_services_and_serves_their_descriptors() {
     s.stop().await.unwrap();
 }
 
-/// A fresh path under the temp dir (its directory is removed on drop).
-struct TempTable(PathBuf);
-
-impl TempTable {
-    fn new() -> TempTable {
-        static COUNTER: AtomicUsize = AtomicUsize::new(0);
-        let dir = std::env::temp_dir().join(format!(
-            "reachguard-grpc-tools-{}-{}",
-            std::process::id(),
-            COUNTER.fetch_add(1, Ordering::Relaxed)
-        ));
-        let _ = std::fs::remove_dir_all(&dir);
-        TempTable(dir.join("cells.rgcells"))
-    }
-}
-
-impl Drop for TempTable {
-    fn drop(&mut self) {
-        if let Some(dir) = self.0.parent() {
-            let _ = std::fs::remove_dir_all(dir);
-        }
-    }
-}
-
 fn example_json() -> String {
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/requests/example.json");
@@ -334,7 +308,7 @@ async fn while_the_table_builds_health_and_verify_say_not_ready() {
     );
 
     let e = verifier
-        .verify(request_to_proto(&request))
+        .verify(pb::VerifyRequest::from(&request))
         .await
         .unwrap_err();
     assert_eq!(e.code(), tonic::Code::Unavailable, "{e}");
@@ -410,7 +384,7 @@ async fn while_the_table_builds_health_and_verify_say_not_ready() {
     let body: Value = r.json().await.unwrap();
     assert_eq!(body["verdicts"].as_array().map(Vec::len), Some(2), "{body}");
     let g = verifier
-        .verify(request_to_proto(&request))
+        .verify(pb::VerifyRequest::from(&request))
         .await
         .unwrap()
         .into_inner();

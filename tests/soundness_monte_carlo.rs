@@ -31,7 +31,7 @@ use reachguard::reach::{CartesianModel, Linearization};
 use reachguard::robot::{Data, PUMA560_TOML, RobotModel};
 use reachguard::trajectory::Trajectory;
 use reachguard::verify::{
-    CandidateIn, DynamicsBounds, HumanIn, LightCurtainIn, OptionsIn, StateIn, UncertaintyIn,
+    Candidate, DynamicsBounds, Human, LightCurtain, MeasuredState, Options, StateUncertainty,
     Verifier, VerifierConfig, VerifyRequest,
 };
 
@@ -168,7 +168,7 @@ fn random_request_with(model: &RobotModel, rng: &mut Rng, off_grid: bool) -> Ver
                 [0.0, 1.0, 0.0],
                 [0.0, -1.0, 0.0],
             ];
-            vec![LightCurtainIn {
+            vec![LightCurtain {
                 normal: dirs[(rng.next_u64() % 4) as usize],
                 offset: if k == 1 { 2.5 } else { rng.uniform(0.5, 1.6) },
                 since_interrupted: (k == 3).then(|| rng.uniform(0.0, 0.1)),
@@ -178,35 +178,35 @@ fn random_request_with(model: &RobotModel, rng: &mut Rng, off_grid: bool) -> Ver
     let integral = (model.controller.law == reachguard::robot::ControlLaw::Pid)
         .then(|| (0..n).map(|_| rng.uniform(-1e-4, 1e-4)).collect());
     VerifyRequest {
-        state: StateIn {
+        state: MeasuredState {
             // the measured state: the desired one plus a tracking error
             q: (0..n).map(|j| s.q[j] + rng.uniform(-1e-3, 1e-3)).collect(),
             qd: (0..n).map(|j| s.qd[j] + rng.uniform(-5e-3, 5e-3)).collect(),
             integral,
         },
-        state_uncertainty: Some(UncertaintyIn {
+        state_uncertainty: Some(StateUncertainty {
             q: floor.q.iter().map(|x| x * uq).collect(),
             qd: floor.qd.iter().map(|x| x * uqd).collect(),
         }),
         committed,
         candidates: vec![
-            CandidateIn {
+            Candidate {
                 name: "follow".into(),
                 trajectory: Some(follow),
                 stop: false,
             },
-            CandidateIn {
+            Candidate {
                 name: "stop".into(),
                 trajectory: None,
                 stop: true,
             },
         ],
-        human: HumanIn {
+        human: Human {
             light_curtains: curtains,
             v_max: (rng.unit() < 0.5).then_some(2.0),
             response_time: None,
         },
-        options: OptionsIn { include_sets: true },
+        options: Options { include_sets: true },
     }
 }
 

@@ -3,11 +3,11 @@
 // 75 %, reduce to 50 %, stop), the curtain far (3 m) or near (1.25 m).
 
 use reachguard::trajectory::{PathState, Trajectory, reduce_speed, rest_to_rest};
-use reachguard::verify::{CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifyRequest};
+use reachguard::verify::{Candidate, Human, LightCurtain, Options, MeasuredState, VerifyRequest};
 
 pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> VerifyRequest {
     let s = m.state_at(t0).unwrap();
-    let mut candidates = vec![CandidateIn {
+    let mut candidates = vec![Candidate {
         name: "follow".into(),
         trajectory: Some(m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap()),
         stop: false,
@@ -15,20 +15,20 @@ pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> 
     if four {
         for (name, speed) in [("reduce75", 0.75), ("reduce50", 0.5)] {
             let r = reduce_speed(m, PathState::nominal(t0 + cycle), speed, cycle).unwrap();
-            candidates.push(CandidateIn {
+            candidates.push(Candidate {
                 name: name.into(),
                 trajectory: Some(r.trajectory),
                 stop: false,
             });
         }
     }
-    candidates.push(CandidateIn {
+    candidates.push(Candidate {
         name: "stop".into(),
         trajectory: None,
         stop: true,
     });
     VerifyRequest {
-        state: StateIn {
+        state: MeasuredState {
             q: s.q.clone(),
             qd: s.qd.clone(),
             integral: None,
@@ -36,8 +36,8 @@ pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> 
         state_uncertainty: None,
         committed: m.slice(t0, t0 + cycle).unwrap(),
         candidates,
-        human: HumanIn {
-            light_curtains: vec![LightCurtainIn {
+        human: Human {
+            light_curtains: vec![LightCurtain {
                 normal: [1.0, 0.0, 0.0],
                 offset,
                 since_interrupted: None,
@@ -45,7 +45,7 @@ pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> 
             v_max: Some(2.0),
             response_time: Some(0.05),
         },
-        options: OptionsIn::default(),
+        options: Options::default(),
     }
 }
 

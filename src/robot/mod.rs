@@ -37,6 +37,6 @@ pub use model::{
     Capsule, ControlLaw, Controller, Dh, JointLimits, Link, Motor, RobotModel, StateUncertainty,
     Twist, fnv1a64,
 };
-pub use report::{DynamicsReport, InputError, check_joint_vector};
+pub use report::{DynamicsReport, InputError, MAX_DYNAMICS_INPUT, check_joint_vector};
 pub use rnea::{Terms, bias_torque, coriolis_torque, gravity_torque, rnea, rnea_terms};
 pub use simulate::{TorqueLaw, rk4_step, simulate};

@@ -114,7 +114,9 @@ pub struct Link {
 }
 
 /// The computed-torque control law the low-level controller runs (paper Sec. III).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, utoipa::ToSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum ControlLaw {
     /// `ν = q̈_des + Kp e + Kv ė`.
@@ -146,12 +148,18 @@ pub struct Controller {
     pub measurement_error: StateUncertainty,
 }
 
-/// Default measurement uncertainty of a request's state (half-widths).
-#[derive(Clone, Debug, PartialEq)]
+/// Half-widths of the error of a measured joint state: the robot file's
+/// default for a request's state, the drive's measurement error, and the
+/// `state_uncertainty` of a verify request (one type on every side of the
+/// contract).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[serde(deny_unknown_fields)]
 pub struct StateUncertainty {
-    /// Joint positions, rad.
+    /// Joint positions, rad (each finite and ≥ 0).
+    #[schema(value_type = crate::schema::JointVector)]
     pub q: Vec<f64>,
-    /// Joint velocities, rad/s.
+    /// Joint velocities, rad/s (each finite and ≥ 0).
+    #[schema(value_type = crate::schema::JointVector)]
     pub qd: Vec<f64>,
 }
 

@@ -20,13 +20,16 @@ pub struct InputError {
 }
 
 /// Inertia, gravity, torque and link frames at one state.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 pub struct DynamicsReport {
     /// `H(q)`, n×n, kg·m² (rows).
+    #[schema(value_type = crate::schema::JointMatrix)]
     pub inertia: Vec<Vec<f64>>,
     /// `g(q)`, N·m.
+    #[schema(value_type = crate::schema::JointVector)]
     pub gravity: Vec<f64>,
     /// `τ = H q̈ + C q̇ + F + g`, N·m.
+    #[schema(value_type = crate::schema::JointVector)]
     pub torque: Vec<f64>,
     /// Base → link-`i` transforms (standard DH), homogeneous 4×4, row-major.
     pub frames: Vec<[[f64; 4]; 4]>,
@@ -49,8 +52,26 @@ pub fn check_joint_vector(field: &str, v: &[f64], n: usize) -> Result<(), InputE
     Ok(())
 }
 
+/// Largest magnitude of a `q` (rad), `q̇` (rad/s) or `q̈` (rad/s²) entry a
+/// point evaluation accepts: far beyond any robot's range, and small enough
+/// that no result can overflow `f64` (a JSON answer cannot carry `inf`).
+pub const MAX_DYNAMICS_INPUT: f64 = 1e6;
+
+/// Refuses an entry of `v` beyond [`MAX_DYNAMICS_INPUT`] in magnitude,
+/// naming it (`field[i]`).
+fn check_magnitude(field: &str, v: &[f64]) -> Result<(), InputError> {
+    match v.iter().position(|x| x.abs() > MAX_DYNAMICS_INPUT) {
+        Some(i) => Err(InputError {
+            field: format!("{field}[{i}]"),
+            message: format!("must be within ±{MAX_DYNAMICS_INPUT:e}, got {}", v[i]),
+        }),
+        None => Ok(()),
+    }
+}
+
 impl DynamicsReport {
-    /// Evaluates the model at `q` (rad), `qd` (rad/s), `qdd` (rad/s²).
+    /// Evaluates the model at `q` (rad), `qd` (rad/s), `qdd` (rad/s²), each
+    /// entry finite and within ±[`MAX_DYNAMICS_INPUT`].
     pub fn compute(
         model: &RobotModel,
         q: &[f64],
@@ -61,6 +82,9 @@ impl DynamicsReport {
         check_joint_vector("q", q, n)?;
         check_joint_vector("qd", qd, n)?;
         check_joint_vector("qdd", qdd, n)?;
+        check_magnitude("q", q)?;
+        check_magnitude("qd", qd)?;
+        check_magnitude("qdd", qdd)?;
         let mut data = Data::<f64>::new(model);
         let h = inertia_matrix(model, &mut data, q);
         let mut gravity = vec![0.0; n];
@@ -77,5 +101,39 @@ impl DynamicsReport {
             torque,
             frames,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inputs_beyond_the_bound_are_refused_by_name() {
+        let model = RobotModel::puma560();
+        let z = [0.0; 6];
+        let mut qdd = z;
+        qdd[4] = 1.7e308;
+        let e = DynamicsReport::compute(&model, &z, &z, &qdd).unwrap_err();
+        assert_eq!(e.field, "qdd[4]");
+        let mut q = z;
+        q[0] = -2.0 * MAX_DYNAMICS_INPUT;
+        assert_eq!(
+            DynamicsReport::compute(&model, &q, &z, &z)
+                .unwrap_err()
+                .field,
+            "q[0]"
+        );
+        // at the bound, every result is finite
+        let edge = [MAX_DYNAMICS_INPUT; 6];
+        let r = DynamicsReport::compute(&model, &edge, &edge, &edge).unwrap();
+        assert!(
+            r.torque
+                .iter()
+                .chain(r.gravity.iter())
+                .all(|x| x.is_finite()),
+            "{r:?}"
+        );
+        assert!(r.inertia.iter().flatten().all(|x| x.is_finite()));
     }
 }

@@ -1,214 +1,416 @@
 //! Conversions between the gRPC messages ([`super::proto::v1`]) and the wire
-//! types of the REST contract ([`crate::verify`], [`crate::trajectory`]).
+//! types of the REST contract ([`crate::verify`], [`crate::trajectory`],
+//! [`super::RobotInfo`]): `From<&T> for pb::T` one way, `TryFrom<pb::T> for
+//! T` the other.
 //!
-//! The messages mirror the JSON field for field (`docs/contract.md`);
-//! where proto3 cannot say what JSON says, the proto file documents the
+//! Every conversion destructures both sides completely (no `..`), so a field
+//! added to a message or to a wire type is a compile error here until it is
+//! carried across — the messages cannot drift from the JSON contract.
+//!
+//! The messages mirror the JSON field for field (`docs/contract.md`); where
+//! proto3 cannot say what JSON says, the proto file documents the
 //! representation: an optional joint vector is a `JointVector` message field
 //! (unset = absent), an optional object is a message field, an optional
 //! number a proto3 `optional` scalar, a fixed 3-vector a `repeated double` of
 //! exactly 3 values.
 //!
-//! [`request_from_proto`] only does what the JSON parser would: a missing
+//! A message converts only as far as the JSON parser would: a missing
 //! required message or a 3-vector of the wrong length is an error naming the
-//! JSON path of the field. Everything else (NaN, lengths against the robot,
-//! continuity, a candidate with neither trajectory nor stop) passes through
-//! unchanged and is the verifier's validation's to reject, so that gRPC and
-//! REST reject the same requests with the same fields.
+//! JSON path of the field, in the JSON parser's words. Everything else (NaN,
+//! lengths against the robot, continuity, a candidate with neither
+//! trajectory nor stop) passes through unchanged and is the verifier's
+//! validation's to reject, so that gRPC and REST reject the same requests
+//! with the same fields.
 
 use super::proto::v1 as pb;
 use super::robot_info::{
-    ControllerInfo, JointInfo, RobotInfo, TableSummary, UncertaintyInfo, VerifierInfo,
+    ControllerInfo, JointInfo, RobotInfo, TableSource, TableSummary, VerifierInfo,
 };
-use crate::robot::ControlLaw;
+use crate::robot::{ControlLaw, StateUncertainty};
 use crate::trajectory::{Piece, Trajectory};
 use crate::verify::{
-    BrakingConfig, CandidateIn, HumanIn, LightCurtainIn, LinkSetOut, OptionsIn, Reason, SetOut,
-    StateIn, TorqueBoundsOut, UncertaintyIn, ValidationError, Verdict, VerifyRequest,
-    VerifyResponse,
+    BrakingConfig, Candidate, Human, LightCurtain, LinkSet, MeasuredState, Options, ReachableSet,
+    Reason, TorqueBounds, ValidationError, Verdict, VerifyRequest, VerifyResponse,
 };
 
+/// Why a message does not convert: the JSON path of the field and what is
+/// wrong (the request side answers it as `INVALID_ARGUMENT`).
+pub type ConvertError = ValidationError;
+
 // ---------------------------------------------------------------------------
-// Shared pieces
+// Field paths and the JSON parser's words
 // ---------------------------------------------------------------------------
 
-/// A trajectory as its message (one `Coefficients` per joint row).
-pub fn trajectory_to_proto(t: &Trajectory) -> pb::Trajectory {
-    pb::Trajectory {
-        pieces: t
-            .pieces
-            .iter()
-            .map(|p| pb::Piece {
-                duration: p.duration,
-                coeffs: p
-                    .coeffs
-                    .iter()
-                    .map(|row| pb::Coefficients { c: row.clone() })
-                    .collect(),
-            })
-            .collect(),
+/// `prefix.field` (or `prefix` for an error about the whole value).
+fn within(prefix: &str, e: ConvertError) -> ConvertError {
+    let field = if e.field.is_empty() {
+        prefix.to_string()
+    } else if e.field.starts_with('[') {
+        format!("{prefix}{}", e.field)
+    } else {
+        format!("{prefix}.{}", e.field)
+    };
+    ConvertError::new(field, e.message)
+}
+
+/// Converts every element, an error naming its index (`[i].field`).
+fn each<M, T>(items: Vec<M>) -> Result<Vec<T>, ConvertError>
+where
+    T: TryFrom<M, Error = ConvertError>,
+{
+    items
+        .into_iter()
+        .enumerate()
+        .map(|(i, m)| T::try_from(m).map_err(|e| within(&format!("[{i}]"), e)))
+        .collect()
+}
+
+/// Converts a required message field (`field` names it when absent).
+fn required<M, T>(field: &str, m: Option<M>) -> Result<T, ConvertError>
+where
+    T: TryFrom<M, Error = ConvertError>,
+{
+    let m = m.ok_or_else(|| ConvertError::new(field, format!("missing field `{field}`")))?;
+    T::try_from(m).map_err(|e| within(field, e))
+}
+
+/// Converts an optional message field.
+fn optional<M, T>(field: &str, m: Option<M>) -> Result<Option<T>, ConvertError>
+where
+    T: TryFrom<M, Error = ConvertError>,
+{
+    m.map(|m| T::try_from(m).map_err(|e| within(field, e)))
+        .transpose()
+}
+
+/// A fixed 3-vector, refused in the JSON parser's words when it has another
+/// length.
+fn vec3(field: &str, v: Vec<f64>) -> Result<[f64; 3], ConvertError> {
+    let len = v.len();
+    <[f64; 3]>::try_from(v).map_err(|_| {
+        ConvertError::new(
+            field,
+            format!("invalid length {len}, expected an array of length 3"),
+        )
+    })
+}
+
+/// A count that must fit the platform's `usize`.
+fn to_usize(field: &str, x: u64) -> Result<usize, ConvertError> {
+    usize::try_from(x).map_err(|_| ConvertError::new(field, format!("{x} does not fit in usize")))
+}
+
+/// A count as its message value (saturating: never reached by the counts the
+/// service reports).
+fn to_u64(x: usize) -> u64 {
+    u64::try_from(x).unwrap_or(u64::MAX)
+}
+
+/// An optional joint vector as its message.
+fn joint_vector(v: &Option<Vec<f64>>) -> Option<pb::JointVector> {
+    v.as_ref().map(|values| pb::JointVector {
+        values: values.clone(),
+    })
+}
+
+/// An optional joint vector from its message.
+fn joint_values(m: Option<pb::JointVector>) -> Option<Vec<f64>> {
+    m.map(|pb::JointVector { values }| values)
+}
+
+// ---------------------------------------------------------------------------
+// Trajectories and reasons
+// ---------------------------------------------------------------------------
+
+impl From<&Piece> for pb::Piece {
+    fn from(p: &Piece) -> Self {
+        let Piece { duration, coeffs } = p;
+        pb::Piece {
+            duration: *duration,
+            coeffs: coeffs
+                .iter()
+                .map(|row| pb::Coefficients { c: row.clone() })
+                .collect(),
+        }
     }
 }
 
-/// A trajectory from its message, unchanged (not validated).
-pub fn trajectory_from_proto(m: pb::Trajectory) -> Trajectory {
-    Trajectory::new(
-        m.pieces
-            .into_iter()
-            .map(|p| Piece::new(p.duration, p.coeffs.into_iter().map(|r| r.c).collect()))
-            .collect(),
-    )
-}
-
-/// A reason as its enum value.
-pub fn reason_to_proto(r: Reason) -> pb::Reason {
-    match r {
-        Reason::Ok => pb::Reason::Ok,
-        Reason::Collision => pb::Reason::Collision,
-        Reason::JointLimit => pb::Reason::JointLimit,
-        Reason::VelocityLimit => pb::Reason::VelocityLimit,
-        Reason::TorqueLimit => pb::Reason::TorqueLimit,
-        Reason::NoStop => pb::Reason::NoStop,
-        Reason::SamplingLimit => pb::Reason::SamplingLimit,
+impl TryFrom<pb::Piece> for Piece {
+    type Error = ConvertError;
+    /// Unchanged (not validated).
+    fn try_from(m: pb::Piece) -> Result<Self, ConvertError> {
+        let pb::Piece { duration, coeffs } = m;
+        Ok(Piece::new(
+            duration,
+            coeffs.into_iter().map(|pb::Coefficients { c }| c).collect(),
+        ))
     }
 }
 
-/// A reason from its enum value (`None` for `REASON_UNSPECIFIED` and values
-/// this version does not know).
-pub fn reason_from_proto(value: i32) -> Option<Reason> {
-    match pb::Reason::try_from(value).ok()? {
-        pb::Reason::Unspecified => None,
-        pb::Reason::Ok => Some(Reason::Ok),
-        pb::Reason::Collision => Some(Reason::Collision),
-        pb::Reason::JointLimit => Some(Reason::JointLimit),
-        pb::Reason::VelocityLimit => Some(Reason::VelocityLimit),
-        pb::Reason::TorqueLimit => Some(Reason::TorqueLimit),
-        pb::Reason::NoStop => Some(Reason::NoStop),
-        pb::Reason::SamplingLimit => Some(Reason::SamplingLimit),
+impl From<&Trajectory> for pb::Trajectory {
+    fn from(t: &Trajectory) -> Self {
+        let Trajectory { pieces } = t;
+        pb::Trajectory {
+            pieces: pieces.iter().map(pb::Piece::from).collect(),
+        }
     }
 }
 
-/// The JSON parser's words for a 3-vector of the wrong length.
-fn not_three(len: usize) -> String {
-    format!("invalid length {len}, expected an array of length 3")
+impl TryFrom<pb::Trajectory> for Trajectory {
+    type Error = ConvertError;
+    /// Unchanged (not validated).
+    fn try_from(m: pb::Trajectory) -> Result<Self, ConvertError> {
+        let pb::Trajectory { pieces } = m;
+        Ok(Trajectory::new(
+            each(pieces).map_err(|e| within("pieces", e))?,
+        ))
+    }
 }
 
-fn vec3(field: &str, v: &[f64]) -> Result<[f64; 3], String> {
-    <[f64; 3]>::try_from(v).map_err(|_| format!("{field}: {}", not_three(v.len())))
+impl From<Reason> for pb::Reason {
+    fn from(r: Reason) -> Self {
+        match r {
+            Reason::Ok => pb::Reason::Ok,
+            Reason::Collision => pb::Reason::Collision,
+            Reason::JointLimit => pb::Reason::JointLimit,
+            Reason::VelocityLimit => pb::Reason::VelocityLimit,
+            Reason::TorqueLimit => pb::Reason::TorqueLimit,
+            Reason::NoStop => pb::Reason::NoStop,
+            Reason::SamplingLimit => pb::Reason::SamplingLimit,
+        }
+    }
 }
 
-/// A required message that is absent, in the JSON parser's words (without
-/// its line and column).
-fn missing(field: &str) -> ValidationError {
-    ValidationError::new(field, format!("missing field `{field}`"))
+impl TryFrom<pb::Reason> for Reason {
+    type Error = ConvertError;
+    /// `REASON_UNSPECIFIED` is refused (a verdict always has a reason).
+    fn try_from(r: pb::Reason) -> Result<Self, ConvertError> {
+        Ok(match r {
+            pb::Reason::Unspecified => {
+                return Err(ConvertError::new(
+                    "",
+                    "unknown reason 0 (REASON_UNSPECIFIED)",
+                ));
+            }
+            pb::Reason::Ok => Reason::Ok,
+            pb::Reason::Collision => Reason::Collision,
+            pb::Reason::JointLimit => Reason::JointLimit,
+            pb::Reason::VelocityLimit => Reason::VelocityLimit,
+            pb::Reason::TorqueLimit => Reason::TorqueLimit,
+            pb::Reason::NoStop => Reason::NoStop,
+            pb::Reason::SamplingLimit => Reason::SamplingLimit,
+        })
+    }
+}
+
+/// A reason from its enum value on the wire (values this version does not
+/// know are refused).
+fn reason(value: i32) -> Result<Reason, ConvertError> {
+    let r = pb::Reason::try_from(value)
+        .map_err(|_| ConvertError::new("reason", format!("unknown reason {value}")))?;
+    Reason::try_from(r).map_err(|e| within("reason", e))
 }
 
 // ---------------------------------------------------------------------------
 // Request
 // ---------------------------------------------------------------------------
 
-/// The wire request of a message. Errors name the JSON path of the field as
-/// the REST parser would: `state` or `committed` missing (message ``missing
-/// field `state` ``), a curtain normal without exactly 3 values
-/// (`human.light_curtains[i].normal`). Values are converted unchanged (NaN
-/// stays NaN); the verifier's validation checks them.
-pub fn request_from_proto(m: pb::VerifyRequest) -> Result<VerifyRequest, ValidationError> {
-    let state = m.state.ok_or_else(|| missing("state"))?;
-    let committed = m.committed.ok_or_else(|| missing("committed"))?;
-    let human = match m.human {
-        None => return Err(missing("human")),
-        Some(h) => HumanIn {
-            light_curtains: h
-                .light_curtains
-                .into_iter()
-                .enumerate()
-                .map(|(i, c)| {
-                    let normal = <[f64; 3]>::try_from(c.normal.as_slice()).map_err(|_| {
-                        ValidationError::new(
-                            format!("human.light_curtains[{i}].normal"),
-                            not_three(c.normal.len()),
-                        )
-                    })?;
-                    Ok(LightCurtainIn {
-                        normal,
-                        offset: c.offset,
-                        since_interrupted: c.since_interrupted,
-                    })
-                })
-                .collect::<Result<_, ValidationError>>()?,
-            v_max: h.v_max,
-            response_time: h.response_time,
-        },
-    };
-    Ok(VerifyRequest {
-        state: StateIn {
-            q: state.q,
-            qd: state.qd,
-            integral: state.integral.map(|v| v.values),
-        },
-        state_uncertainty: m
-            .state_uncertainty
-            .map(|u| UncertaintyIn { q: u.q, qd: u.qd }),
-        committed: trajectory_from_proto(committed),
-        candidates: m
-            .candidates
-            .into_iter()
-            .map(|c| CandidateIn {
-                name: c.name,
-                trajectory: c.trajectory.map(trajectory_from_proto),
-                stop: c.stop,
-            })
-            .collect(),
-        human,
-        options: OptionsIn {
-            include_sets: m.options.is_some_and(|o| o.include_sets),
-        },
-    })
+impl From<&MeasuredState> for pb::MeasuredState {
+    fn from(s: &MeasuredState) -> Self {
+        let MeasuredState { q, qd, integral } = s;
+        pb::MeasuredState {
+            q: q.clone(),
+            qd: qd.clone(),
+            integral: joint_vector(integral),
+        }
+    }
 }
 
-/// The message of a wire request (for clients and tests); every optional
-/// part is present in the message exactly when it is in `r`.
-pub fn request_to_proto(r: &VerifyRequest) -> pb::VerifyRequest {
-    pb::VerifyRequest {
-        state: Some(pb::State {
-            q: r.state.q.clone(),
-            qd: r.state.qd.clone(),
-            integral: r
-                .state
-                .integral
-                .as_ref()
-                .map(|v| pb::JointVector { values: v.clone() }),
-        }),
-        state_uncertainty: r.state_uncertainty.as_ref().map(|u| pb::Uncertainty {
-            q: u.q.clone(),
-            qd: u.qd.clone(),
-        }),
-        committed: Some(trajectory_to_proto(&r.committed)),
-        candidates: r
-            .candidates
-            .iter()
-            .map(|c| pb::Candidate {
-                name: c.name.clone(),
-                trajectory: c.trajectory.as_ref().map(trajectory_to_proto),
-                stop: c.stop,
-            })
-            .collect(),
-        human: Some(pb::Human {
-            light_curtains: r
-                .human
-                .light_curtains
-                .iter()
-                .map(|c| pb::LightCurtain {
-                    normal: c.normal.to_vec(),
-                    offset: c.offset,
-                    since_interrupted: c.since_interrupted,
-                })
-                .collect(),
-            v_max: r.human.v_max,
-            response_time: r.human.response_time,
-        }),
-        options: Some(pb::Options {
-            include_sets: r.options.include_sets,
-        }),
+impl TryFrom<pb::MeasuredState> for MeasuredState {
+    type Error = ConvertError;
+    fn try_from(m: pb::MeasuredState) -> Result<Self, ConvertError> {
+        let pb::MeasuredState { q, qd, integral } = m;
+        Ok(MeasuredState {
+            q,
+            qd,
+            integral: joint_values(integral),
+        })
+    }
+}
+
+impl From<&StateUncertainty> for pb::StateUncertainty {
+    fn from(u: &StateUncertainty) -> Self {
+        let StateUncertainty { q, qd } = u;
+        pb::StateUncertainty {
+            q: q.clone(),
+            qd: qd.clone(),
+        }
+    }
+}
+
+impl TryFrom<pb::StateUncertainty> for StateUncertainty {
+    type Error = ConvertError;
+    fn try_from(m: pb::StateUncertainty) -> Result<Self, ConvertError> {
+        let pb::StateUncertainty { q, qd } = m;
+        Ok(StateUncertainty { q, qd })
+    }
+}
+
+impl From<&Candidate> for pb::Candidate {
+    fn from(c: &Candidate) -> Self {
+        let Candidate {
+            name,
+            trajectory,
+            stop,
+        } = c;
+        pb::Candidate {
+            name: name.clone(),
+            trajectory: trajectory.as_ref().map(pb::Trajectory::from),
+            stop: *stop,
+        }
+    }
+}
+
+impl TryFrom<pb::Candidate> for Candidate {
+    type Error = ConvertError;
+    /// A candidate with neither trajectory nor stop passes (validation names it).
+    fn try_from(m: pb::Candidate) -> Result<Self, ConvertError> {
+        let pb::Candidate {
+            name,
+            trajectory,
+            stop,
+        } = m;
+        Ok(Candidate {
+            name,
+            trajectory: optional("trajectory", trajectory)?,
+            stop,
+        })
+    }
+}
+
+impl From<&LightCurtain> for pb::LightCurtain {
+    fn from(c: &LightCurtain) -> Self {
+        let LightCurtain {
+            normal,
+            offset,
+            since_interrupted,
+        } = c;
+        pb::LightCurtain {
+            normal: normal.to_vec(),
+            offset: *offset,
+            since_interrupted: *since_interrupted,
+        }
+    }
+}
+
+impl TryFrom<pb::LightCurtain> for LightCurtain {
+    type Error = ConvertError;
+    fn try_from(m: pb::LightCurtain) -> Result<Self, ConvertError> {
+        let pb::LightCurtain {
+            normal,
+            offset,
+            since_interrupted,
+        } = m;
+        Ok(LightCurtain {
+            normal: vec3("normal", normal)?,
+            offset,
+            since_interrupted,
+        })
+    }
+}
+
+impl From<&Human> for pb::Human {
+    fn from(h: &Human) -> Self {
+        let Human {
+            light_curtains,
+            v_max,
+            response_time,
+        } = h;
+        pb::Human {
+            light_curtains: light_curtains.iter().map(pb::LightCurtain::from).collect(),
+            v_max: *v_max,
+            response_time: *response_time,
+        }
+    }
+}
+
+impl TryFrom<pb::Human> for Human {
+    type Error = ConvertError;
+    fn try_from(m: pb::Human) -> Result<Self, ConvertError> {
+        let pb::Human {
+            light_curtains,
+            v_max,
+            response_time,
+        } = m;
+        Ok(Human {
+            light_curtains: each(light_curtains).map_err(|e| within("light_curtains", e))?,
+            v_max,
+            response_time,
+        })
+    }
+}
+
+impl From<&Options> for pb::Options {
+    fn from(o: &Options) -> Self {
+        let Options { include_sets } = o;
+        pb::Options {
+            include_sets: *include_sets,
+        }
+    }
+}
+
+impl TryFrom<pb::Options> for Options {
+    type Error = ConvertError;
+    fn try_from(m: pb::Options) -> Result<Self, ConvertError> {
+        let pb::Options { include_sets } = m;
+        Ok(Options { include_sets })
+    }
+}
+
+impl From<&VerifyRequest> for pb::VerifyRequest {
+    /// Every optional part is present in the message exactly when it is in
+    /// the request.
+    fn from(r: &VerifyRequest) -> Self {
+        let VerifyRequest {
+            state,
+            state_uncertainty,
+            committed,
+            candidates,
+            human,
+            options,
+        } = r;
+        pb::VerifyRequest {
+            state: Some(state.into()),
+            state_uncertainty: state_uncertainty.as_ref().map(pb::StateUncertainty::from),
+            committed: Some(committed.into()),
+            candidates: candidates.iter().map(pb::Candidate::from).collect(),
+            human: Some(human.into()),
+            options: Some(options.into()),
+        }
+    }
+}
+
+impl TryFrom<pb::VerifyRequest> for VerifyRequest {
+    type Error = ConvertError;
+    /// `state`, `committed` and `human` are required (``missing field
+    /// `human` ``); absent options are the defaults.
+    fn try_from(m: pb::VerifyRequest) -> Result<Self, ConvertError> {
+        let pb::VerifyRequest {
+            state,
+            state_uncertainty,
+            committed,
+            candidates,
+            human,
+            options,
+        } = m;
+        Ok(VerifyRequest {
+            state: required("state", state)?,
+            state_uncertainty: optional("state_uncertainty", state_uncertainty)?,
+            committed: required("committed", committed)?,
+            candidates: each(candidates).map_err(|e| within("candidates", e))?,
+            human: required("human", human)?,
+            options: optional("options", options)?.unwrap_or_default(),
+        })
     }
 }
 
@@ -216,165 +418,285 @@ pub fn request_to_proto(r: &VerifyRequest) -> pb::VerifyRequest {
 // Response
 // ---------------------------------------------------------------------------
 
-fn set_to_proto(s: &SetOut) -> pb::Set {
-    let jv = |v: &Option<Vec<f64>>| v.as_ref().map(|v| pb::JointVector { values: v.clone() });
-    pb::Set {
-        t0: s.t0,
-        t1: s.t1,
-        q_lo: s.q_lo.clone(),
-        q_hi: s.q_hi.clone(),
-        qd_lo: s.qd_lo.clone(),
-        qd_hi: s.qd_hi.clone(),
-        tau_lo: jv(&s.tau_lo),
-        tau_hi: jv(&s.tau_hi),
-        nu_lo: s.nu_lo.clone(),
-        nu_hi: s.nu_hi.clone(),
-        links: s
-            .links
-            .iter()
-            .map(|l| pb::LinkSet {
-                link: l.link as u32,
-                center: l.center.to_vec(),
-                generators: l
-                    .generators
-                    .iter()
-                    .map(|g| pb::Vector3 {
-                        x: g[0],
-                        y: g[1],
-                        z: g[2],
-                    })
-                    .collect(),
-            })
-            .collect(),
+impl From<&TorqueBounds> for pb::TorqueBounds {
+    fn from(t: &TorqueBounds) -> Self {
+        let TorqueBounds { lo, hi } = t;
+        pb::TorqueBounds {
+            lo: lo.clone(),
+            hi: hi.clone(),
+        }
     }
 }
 
-fn set_from_proto(field: &str, s: pb::Set) -> Result<SetOut, String> {
-    let links = s
-        .links
-        .into_iter()
-        .enumerate()
-        .map(|(i, l)| {
-            Ok(LinkSetOut {
-                link: l.link as usize,
-                center: vec3(&format!("{field}.links[{i}].center"), &l.center)?,
-                generators: l.generators.iter().map(|g| [g.x, g.y, g.z]).collect(),
-            })
-        })
-        .collect::<Result<_, String>>()?;
-    Ok(SetOut {
-        t0: s.t0,
-        t1: s.t1,
-        q_lo: s.q_lo,
-        q_hi: s.q_hi,
-        qd_lo: s.qd_lo,
-        qd_hi: s.qd_hi,
-        tau_lo: s.tau_lo.map(|v| v.values),
-        tau_hi: s.tau_hi.map(|v| v.values),
-        nu_lo: s.nu_lo,
-        nu_hi: s.nu_hi,
-        links,
-    })
-}
-
-/// The message of one verdict. `sets: None` (not requested) is an empty
-/// `sets` list.
-pub fn verdict_to_proto(v: &Verdict) -> pb::Verdict {
-    pb::Verdict {
-        name: v.name.clone(),
-        safe: v.safe,
-        reason: reason_to_proto(v.reason) as i32,
-        violation_time: v.violation_time,
-        braking_time: v.braking_time,
-        stationary_time: v.stationary_time,
-        clearance: v.clearance,
-        torque_bounds: v.torque_bounds.as_ref().map(|t| pb::TorqueBounds {
-            lo: t.lo.clone(),
-            hi: t.hi.clone(),
-        }),
-        stop: v.stop.as_ref().map(trajectory_to_proto),
-        sets: v
-            .sets
-            .as_deref()
-            .unwrap_or_default()
-            .iter()
-            .map(set_to_proto)
-            .collect(),
+impl TryFrom<pb::TorqueBounds> for TorqueBounds {
+    type Error = ConvertError;
+    fn try_from(m: pb::TorqueBounds) -> Result<Self, ConvertError> {
+        let pb::TorqueBounds { lo, hi } = m;
+        Ok(TorqueBounds { lo, hi })
     }
 }
 
-/// One verdict from its message (`field`: its path, for errors). An empty
-/// `sets` list is `None` (the verifier returns at least one set per verdict
-/// when sets are requested).
-pub fn verdict_from_proto(field: &str, v: pb::Verdict) -> Result<Verdict, String> {
-    let reason = reason_from_proto(v.reason)
-        .ok_or_else(|| format!("{field}.reason: unknown reason {}", v.reason))?;
-    let sets = if v.sets.is_empty() {
-        None
-    } else {
-        Some(
-            v.sets
+impl From<&LinkSet> for pb::LinkSet {
+    fn from(l: &LinkSet) -> Self {
+        let LinkSet {
+            link,
+            center,
+            generators,
+        } = l;
+        pb::LinkSet {
+            link: u32::try_from(*link).unwrap_or(u32::MAX),
+            center: center.to_vec(),
+            generators: generators
+                .iter()
+                .map(|&[x, y, z]| pb::Vector3 { x, y, z })
+                .collect(),
+        }
+    }
+}
+
+impl TryFrom<pb::LinkSet> for LinkSet {
+    type Error = ConvertError;
+    fn try_from(m: pb::LinkSet) -> Result<Self, ConvertError> {
+        let pb::LinkSet {
+            center,
+            generators,
+            link,
+        } = m;
+        Ok(LinkSet {
+            link: to_usize("link", u64::from(link))?,
+            center: vec3("center", center)?,
+            generators: generators
                 .into_iter()
-                .enumerate()
-                .map(|(i, s)| set_from_proto(&format!("{field}.sets[{i}]"), s))
-                .collect::<Result<_, String>>()?,
-        )
-    };
-    Ok(Verdict {
-        name: v.name,
-        safe: v.safe,
-        reason,
-        violation_time: v.violation_time,
-        braking_time: v.braking_time,
-        stationary_time: v.stationary_time,
-        clearance: v.clearance,
-        torque_bounds: v
-            .torque_bounds
-            .map(|t| TorqueBoundsOut { lo: t.lo, hi: t.hi }),
-        stop: v.stop.map(trajectory_from_proto),
-        sets,
-    })
-}
-
-/// The message of a wire response.
-pub fn response_to_proto(r: &VerifyResponse) -> pb::VerifyResponse {
-    pb::VerifyResponse {
-        // at most `max_candidates` verdicts: always fits
-        selected: r.selected.map(|s| u32::try_from(s).unwrap_or(u32::MAX)),
-        verdicts: r.verdicts.iter().map(verdict_to_proto).collect(),
-        compute_us: r.compute_us,
+                .map(|pb::Vector3 { x, y, z }| [x, y, z])
+                .collect(),
+        })
     }
 }
 
-/// A wire response from its message (for clients and tests); errors name
-/// the field (`verdicts[0].reason: unknown reason 0`).
-pub fn response_from_proto(m: pb::VerifyResponse) -> Result<VerifyResponse, String> {
-    let verdicts: Vec<Verdict> = m
-        .verdicts
-        .into_iter()
-        .enumerate()
-        .map(|(i, v)| verdict_from_proto(&format!("verdicts[{i}]"), v))
-        .collect::<Result<_, String>>()?;
-    let selected = m.selected.map(|s| s as usize);
-    if let Some(s) = selected
-        && s >= verdicts.len()
-    {
-        return Err(format!(
-            "selected: {s} out of range for {} verdicts",
-            verdicts.len()
-        ));
+impl From<&ReachableSet> for pb::ReachableSet {
+    fn from(s: &ReachableSet) -> Self {
+        let ReachableSet {
+            t0,
+            t1,
+            q_lo,
+            q_hi,
+            qd_lo,
+            qd_hi,
+            tau_lo,
+            tau_hi,
+            nu_lo,
+            nu_hi,
+            links,
+        } = s;
+        pb::ReachableSet {
+            t0: *t0,
+            t1: *t1,
+            q_lo: q_lo.clone(),
+            q_hi: q_hi.clone(),
+            qd_lo: qd_lo.clone(),
+            qd_hi: qd_hi.clone(),
+            tau_lo: joint_vector(tau_lo),
+            tau_hi: joint_vector(tau_hi),
+            nu_lo: nu_lo.clone(),
+            nu_hi: nu_hi.clone(),
+            links: links.iter().map(pb::LinkSet::from).collect(),
+        }
     }
-    Ok(VerifyResponse {
-        selected,
-        verdicts,
-        compute_us: m.compute_us,
-    })
+}
+
+impl TryFrom<pb::ReachableSet> for ReachableSet {
+    type Error = ConvertError;
+    fn try_from(m: pb::ReachableSet) -> Result<Self, ConvertError> {
+        let pb::ReachableSet {
+            t0,
+            t1,
+            q_lo,
+            q_hi,
+            qd_lo,
+            qd_hi,
+            tau_lo,
+            tau_hi,
+            nu_lo,
+            nu_hi,
+            links,
+        } = m;
+        Ok(ReachableSet {
+            t0,
+            t1,
+            q_lo,
+            q_hi,
+            qd_lo,
+            qd_hi,
+            tau_lo: joint_values(tau_lo),
+            tau_hi: joint_values(tau_hi),
+            nu_lo,
+            nu_hi,
+            links: each(links).map_err(|e| within("links", e))?,
+        })
+    }
+}
+
+impl From<&Verdict> for pb::Verdict {
+    /// `sets: None` (not requested) is an empty `sets` list.
+    fn from(v: &Verdict) -> Self {
+        let Verdict {
+            name,
+            safe,
+            reason,
+            violation_time,
+            braking_time,
+            stationary_time,
+            clearance,
+            torque_bounds,
+            stop,
+            sets,
+        } = v;
+        pb::Verdict {
+            name: name.clone(),
+            safe: *safe,
+            reason: pb::Reason::from(*reason) as i32,
+            violation_time: *violation_time,
+            braking_time: *braking_time,
+            stationary_time: *stationary_time,
+            clearance: *clearance,
+            torque_bounds: torque_bounds.as_ref().map(pb::TorqueBounds::from),
+            stop: stop.as_ref().map(pb::Trajectory::from),
+            sets: sets
+                .as_deref()
+                .unwrap_or_default()
+                .iter()
+                .map(pb::ReachableSet::from)
+                .collect(),
+        }
+    }
+}
+
+impl TryFrom<pb::Verdict> for Verdict {
+    type Error = ConvertError;
+    /// An empty `sets` list is `None` (the verifier returns at least one set
+    /// per verdict when sets are requested).
+    fn try_from(m: pb::Verdict) -> Result<Self, ConvertError> {
+        let pb::Verdict {
+            name,
+            safe,
+            reason: value,
+            violation_time,
+            braking_time,
+            stationary_time,
+            clearance,
+            torque_bounds,
+            stop,
+            sets,
+        } = m;
+        Ok(Verdict {
+            name,
+            safe,
+            reason: reason(value)?,
+            violation_time,
+            braking_time,
+            stationary_time,
+            clearance,
+            torque_bounds: optional("torque_bounds", torque_bounds)?,
+            stop: optional("stop", stop)?,
+            sets: if sets.is_empty() {
+                None
+            } else {
+                Some(each(sets).map_err(|e| within("sets", e))?)
+            },
+        })
+    }
+}
+
+impl From<&VerifyResponse> for pb::VerifyResponse {
+    fn from(r: &VerifyResponse) -> Self {
+        let VerifyResponse {
+            selected,
+            verdicts,
+            compute_us,
+        } = r;
+        pb::VerifyResponse {
+            // at most `max_candidates` verdicts: always fits
+            selected: selected.map(|s| u32::try_from(s).unwrap_or(u32::MAX)),
+            verdicts: verdicts.iter().map(pb::Verdict::from).collect(),
+            compute_us: *compute_us,
+        }
+    }
+}
+
+impl TryFrom<pb::VerifyResponse> for VerifyResponse {
+    type Error = ConvertError;
+    /// Errors name the field (`verdicts[0].reason: unknown reason 0`); a
+    /// `selected` beyond the verdicts is refused.
+    fn try_from(m: pb::VerifyResponse) -> Result<Self, ConvertError> {
+        let pb::VerifyResponse {
+            selected,
+            verdicts,
+            compute_us,
+        } = m;
+        let verdicts: Vec<Verdict> = each(verdicts).map_err(|e| within("verdicts", e))?;
+        let selected = selected
+            .map(|s| to_usize("selected", u64::from(s)))
+            .transpose()?;
+        if let Some(s) = selected
+            && s >= verdicts.len()
+        {
+            return Err(ConvertError::new(
+                "selected",
+                format!("{s} out of range for {} verdicts", verdicts.len()),
+            ));
+        }
+        Ok(VerifyResponse {
+            selected,
+            verdicts,
+            compute_us,
+        })
+    }
 }
 
 // ---------------------------------------------------------------------------
 // Robot information
 // ---------------------------------------------------------------------------
 
+impl From<&JointInfo> for pb::JointInfo {
+    fn from(j: &JointInfo) -> Self {
+        let JointInfo {
+            name,
+            q_min,
+            q_max,
+            qd_max,
+            tau_max,
+        } = j;
+        pb::JointInfo {
+            name: name.clone(),
+            q_min: *q_min,
+            q_max: *q_max,
+            qd_max: *qd_max,
+            tau_max: *tau_max,
+        }
+    }
+}
+
+impl TryFrom<pb::JointInfo> for JointInfo {
+    type Error = ConvertError;
+    fn try_from(m: pb::JointInfo) -> Result<Self, ConvertError> {
+        let pb::JointInfo {
+            name,
+            q_min,
+            q_max,
+            qd_max,
+            tau_max,
+        } = m;
+        Ok(JointInfo {
+            name,
+            q_min,
+            q_max,
+            qd_max,
+            tau_max,
+        })
+    }
+}
+
+/// The law's name on the wire (its JSON spelling).
 fn law_name(law: ControlLaw) -> &'static str {
     match law {
         ControlLaw::Pd => "pd",
@@ -382,141 +704,242 @@ fn law_name(law: ControlLaw) -> &'static str {
     }
 }
 
-/// The message of the robot summary (`GetRobot`).
-pub fn robot_info_to_proto(r: &RobotInfo) -> pb::RobotInfo {
-    let v = &r.verifier;
-    pb::RobotInfo {
-        name: r.name.clone(),
-        dof: u32::try_from(r.dof).unwrap_or(u32::MAX),
-        robot_hash: r.robot_hash.clone(),
-        joints: r
-            .joints
-            .iter()
-            .map(|j| pb::JointInfo {
-                name: j.name.clone(),
-                q_min: j.q_min,
-                q_max: j.q_max,
-                qd_max: j.qd_max,
-                tau_max: j.tau_max,
-            })
-            .collect(),
-        controller: Some(pb::ControllerInfo {
-            law: law_name(r.controller.law).to_string(),
-            kp: r.controller.kp.clone(),
-            kv: r.controller.kv.clone(),
-            ki: r.controller.ki.clone(),
-            model_error: r.controller.model_error.clone(),
-            sample_time: r.controller.sample_time,
-            measurement_error: Some(pb::Uncertainty {
-                q: r.controller.measurement_error.q.clone(),
-                qd: r.controller.measurement_error.qd.clone(),
-            }),
-        }),
-        state_uncertainty: Some(pb::Uncertainty {
-            q: r.state_uncertainty.q.clone(),
-            qd: r.state_uncertainty.qd.clone(),
-        }),
-        disturbance: r.disturbance.clone(),
-        verifier: Some(pb::VerifierInfo {
-            time_step: v.time_step,
-            max_horizon: v.max_horizon,
-            braking: Some(pb::BrakingInfo {
-                t_min: v.braking.t_min,
-                t_max: v.braking.t_max,
-                step: v.braking.step,
-            }),
-            stationary_speed: v.stationary_speed,
-            max_candidates: v.max_candidates as u64,
-            max_pieces: v.max_pieces as u64,
-            floor_v_max: v.floor_v_max,
-            floor_response_time: v.floor_response_time,
-        }),
-        table: r.table.as_ref().map(|t| pb::TableSummary {
-            grid: t.grid.clone(),
-            cells: t.cells as u64,
-            memory_bytes: t.memory_bytes as u64,
-            engine: t.engine.clone(),
-            source: t.source.clone(),
-            build_seconds: t.build_seconds,
-            path: t.path.clone(),
-        }),
+impl From<&ControllerInfo> for pb::ControllerInfo {
+    fn from(c: &ControllerInfo) -> Self {
+        let ControllerInfo {
+            law,
+            kp,
+            kv,
+            ki,
+            model_error,
+            sample_time,
+            measurement_error,
+        } = c;
+        pb::ControllerInfo {
+            law: law_name(*law).to_string(),
+            kp: kp.clone(),
+            kv: kv.clone(),
+            ki: ki.clone(),
+            model_error: model_error.clone(),
+            sample_time: *sample_time,
+            measurement_error: Some(measurement_error.into()),
+        }
     }
 }
 
-/// The robot summary from its message (for clients and tests); errors name
-/// a missing or malformed field.
-pub fn robot_info_from_proto(m: pb::RobotInfo) -> Result<RobotInfo, String> {
-    let to_usize = |field: &str, x: u64| {
-        usize::try_from(x).map_err(|_| format!("{field}: {x} does not fit in usize"))
-    };
-    let c = m.controller.ok_or("controller: missing field")?;
-    let law = match c.law.as_str() {
-        "pd" => ControlLaw::Pd,
-        "pid" => ControlLaw::Pid,
-        other => return Err(format!("controller.law: unknown law {other:?}")),
-    };
-    let u = m
-        .state_uncertainty
-        .ok_or("state_uncertainty: missing field")?;
-    let v = m.verifier.ok_or("verifier: missing field")?;
-    let b = v.braking.ok_or("verifier.braking: missing field")?;
-    let table = match m.table {
-        None => None,
-        Some(t) => Some(TableSummary {
-            grid: t.grid,
-            cells: to_usize("table.cells", t.cells)?,
-            memory_bytes: to_usize("table.memory_bytes", t.memory_bytes)?,
-            engine: t.engine,
-            source: t.source,
-            build_seconds: t.build_seconds,
-            path: t.path,
-        }),
-    };
-    Ok(RobotInfo {
-        name: m.name,
-        dof: m.dof as usize,
-        robot_hash: m.robot_hash,
-        joints: m
-            .joints
-            .into_iter()
-            .map(|j| JointInfo {
-                name: j.name,
-                q_min: j.q_min,
-                q_max: j.q_max,
-                qd_max: j.qd_max,
-                tau_max: j.tau_max,
-            })
-            .collect(),
-        controller: ControllerInfo {
+impl TryFrom<pb::ControllerInfo> for ControllerInfo {
+    type Error = ConvertError;
+    fn try_from(m: pb::ControllerInfo) -> Result<Self, ConvertError> {
+        let pb::ControllerInfo {
             law,
-            kp: c.kp,
-            kv: c.kv,
-            ki: c.ki,
-            model_error: c.model_error,
-            sample_time: c.sample_time,
-            measurement_error: c
-                .measurement_error
-                .map(|u| UncertaintyInfo { q: u.q, qd: u.qd })
-                .ok_or_else(|| "controller.measurement_error: missing".to_string())?,
-        },
-        state_uncertainty: UncertaintyInfo { q: u.q, qd: u.qd },
-        disturbance: m.disturbance,
-        verifier: VerifierInfo {
-            time_step: v.time_step,
-            max_horizon: v.max_horizon,
-            braking: BrakingConfig {
-                t_min: b.t_min,
-                t_max: b.t_max,
-                step: b.step,
-            },
-            stationary_speed: v.stationary_speed,
-            max_candidates: to_usize("verifier.max_candidates", v.max_candidates)?,
-            max_pieces: to_usize("verifier.max_pieces", v.max_pieces)?,
-            floor_v_max: v.floor_v_max,
-            floor_response_time: v.floor_response_time,
-        },
-        table,
-    })
+            kp,
+            kv,
+            ki,
+            model_error,
+            sample_time,
+            measurement_error,
+        } = m;
+        let law = match law.as_str() {
+            "pd" => ControlLaw::Pd,
+            "pid" => ControlLaw::Pid,
+            other => {
+                return Err(ConvertError::new("law", format!("unknown law {other:?}")));
+            }
+        };
+        Ok(ControllerInfo {
+            law,
+            kp,
+            kv,
+            ki,
+            model_error,
+            sample_time,
+            measurement_error: required("measurement_error", measurement_error)?,
+        })
+    }
+}
+
+impl From<&BrakingConfig> for pb::BrakingConfig {
+    fn from(b: &BrakingConfig) -> Self {
+        let BrakingConfig { t_min, t_max, step } = b;
+        pb::BrakingConfig {
+            t_min: *t_min,
+            t_max: *t_max,
+            step: *step,
+        }
+    }
+}
+
+impl TryFrom<pb::BrakingConfig> for BrakingConfig {
+    type Error = ConvertError;
+    fn try_from(m: pb::BrakingConfig) -> Result<Self, ConvertError> {
+        let pb::BrakingConfig { t_min, t_max, step } = m;
+        Ok(BrakingConfig { t_min, t_max, step })
+    }
+}
+
+impl From<&VerifierInfo> for pb::VerifierInfo {
+    fn from(v: &VerifierInfo) -> Self {
+        let VerifierInfo {
+            time_step,
+            max_horizon,
+            braking,
+            stationary_speed,
+            max_candidates,
+            max_pieces,
+            floor_v_max,
+            floor_response_time,
+        } = v;
+        pb::VerifierInfo {
+            time_step: *time_step,
+            max_horizon: *max_horizon,
+            braking: Some(braking.into()),
+            stationary_speed: *stationary_speed,
+            max_candidates: to_u64(*max_candidates),
+            max_pieces: to_u64(*max_pieces),
+            floor_v_max: *floor_v_max,
+            floor_response_time: *floor_response_time,
+        }
+    }
+}
+
+impl TryFrom<pb::VerifierInfo> for VerifierInfo {
+    type Error = ConvertError;
+    fn try_from(m: pb::VerifierInfo) -> Result<Self, ConvertError> {
+        let pb::VerifierInfo {
+            time_step,
+            max_horizon,
+            braking,
+            stationary_speed,
+            max_candidates,
+            max_pieces,
+            floor_v_max,
+            floor_response_time,
+        } = m;
+        Ok(VerifierInfo {
+            time_step,
+            max_horizon,
+            braking: required("braking", braking)?,
+            stationary_speed,
+            max_candidates: to_usize("max_candidates", max_candidates)?,
+            max_pieces: to_usize("max_pieces", max_pieces)?,
+            floor_v_max,
+            floor_response_time,
+        })
+    }
+}
+
+impl From<&TableSummary> for pb::TableSummary {
+    fn from(t: &TableSummary) -> Self {
+        let TableSummary {
+            grid,
+            cells,
+            memory_bytes,
+            engine,
+            source,
+            build_seconds,
+            path,
+        } = t;
+        pb::TableSummary {
+            grid: grid.clone(),
+            cells: to_u64(*cells),
+            memory_bytes: to_u64(*memory_bytes),
+            engine: engine.clone(),
+            source: source.as_str().to_string(),
+            build_seconds: *build_seconds,
+            path: path.clone(),
+        }
+    }
+}
+
+impl TryFrom<pb::TableSummary> for TableSummary {
+    type Error = ConvertError;
+    fn try_from(m: pb::TableSummary) -> Result<Self, ConvertError> {
+        let pb::TableSummary {
+            grid,
+            cells,
+            memory_bytes,
+            engine,
+            source,
+            build_seconds,
+            path,
+        } = m;
+        let source = match source.as_str() {
+            "loaded" => TableSource::Loaded,
+            "built" => TableSource::Built,
+            "provided" => TableSource::Provided,
+            other => {
+                return Err(ConvertError::new(
+                    "source",
+                    format!("unknown source {other:?}"),
+                ));
+            }
+        };
+        Ok(TableSummary {
+            grid,
+            cells: to_usize("cells", cells)?,
+            memory_bytes: to_usize("memory_bytes", memory_bytes)?,
+            engine,
+            source,
+            build_seconds,
+            path,
+        })
+    }
+}
+
+impl From<&RobotInfo> for pb::RobotInfo {
+    fn from(r: &RobotInfo) -> Self {
+        let RobotInfo {
+            name,
+            dof,
+            robot_hash,
+            joints,
+            controller,
+            state_uncertainty,
+            disturbance,
+            verifier,
+            table,
+        } = r;
+        pb::RobotInfo {
+            name: name.clone(),
+            dof: u32::try_from(*dof).unwrap_or(u32::MAX),
+            robot_hash: robot_hash.clone(),
+            joints: joints.iter().map(pb::JointInfo::from).collect(),
+            controller: Some(controller.into()),
+            state_uncertainty: Some(state_uncertainty.into()),
+            disturbance: disturbance.clone(),
+            verifier: Some(verifier.into()),
+            table: table.as_ref().map(pb::TableSummary::from),
+        }
+    }
+}
+
+impl TryFrom<pb::RobotInfo> for RobotInfo {
+    type Error = ConvertError;
+    /// Errors name a missing or malformed field (`verifier.braking`).
+    fn try_from(m: pb::RobotInfo) -> Result<Self, ConvertError> {
+        let pb::RobotInfo {
+            name,
+            dof,
+            robot_hash,
+            joints,
+            controller,
+            state_uncertainty,
+            disturbance,
+            verifier,
+            table,
+        } = m;
+        Ok(RobotInfo {
+            name,
+            dof: to_usize("dof", u64::from(dof))?,
+            robot_hash,
+            joints: each(joints).map_err(|e| within("joints", e))?,
+            controller: required("controller", controller)?,
+            state_uncertainty: required("state_uncertainty", state_uncertainty)?,
+            disturbance,
+            verifier: required("verifier", verifier)?,
+            table: optional("table", table)?,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -537,8 +960,8 @@ mod tests {
 
     /// Through the message and its binary encoding and back.
     fn through_proto(r: &VerifyRequest) -> Result<VerifyRequest, ValidationError> {
-        let bytes = request_to_proto(r).encode_to_vec();
-        request_from_proto(pb::VerifyRequest::decode(bytes.as_slice()).unwrap())
+        let bytes = pb::VerifyRequest::from(r).encode_to_vec();
+        VerifyRequest::try_from(pb::VerifyRequest::decode(bytes.as_slice()).unwrap())
     }
 
     /// The field the REST parser names for the example edited by `edit`.
@@ -571,7 +994,7 @@ mod tests {
     fn optional_parts_round_trip() {
         let mut r = example();
         r.state.integral = Some(vec![0.0, 1e-3, -2e-3, 0.0, 0.0, 5.0]);
-        r.state_uncertainty = Some(UncertaintyIn {
+        r.state_uncertainty = Some(StateUncertainty {
             q: vec![1e-4; 6],
             qd: vec![1e-3; 6],
         });
@@ -580,7 +1003,7 @@ mod tests {
         assert_eq!(through_proto(&r).unwrap(), r);
         // an empty integral is not an absent one
         r.state.integral = Some(vec![]);
-        r.human = HumanIn {
+        r.human = Human {
             light_curtains: vec![],
             v_max: None,
             response_time: None,
@@ -600,21 +1023,21 @@ mod tests {
 
     #[test]
     fn absent_options_are_defaults_and_absent_human_is_refused() {
-        let mut m = request_to_proto(&example());
+        let mut m = pb::VerifyRequest::from(&example());
         m.options = None;
-        let r = request_from_proto(m.clone()).unwrap();
-        assert_eq!(r.options, OptionsIn::default());
+        let r = VerifyRequest::try_from(m.clone()).unwrap();
+        assert_eq!(r.options, Options::default());
         m.human = None;
-        let e = request_from_proto(m).unwrap_err();
+        let e = VerifyRequest::try_from(m).unwrap_err();
         assert_eq!(e.field, "human");
         assert!(e.message.contains("missing field `human`"), "{e}");
     }
 
     #[test]
     fn missing_state_is_named() {
-        let mut m = request_to_proto(&example());
+        let mut m = pb::VerifyRequest::from(&example());
         m.state = None;
-        let e = request_from_proto(m).unwrap_err();
+        let e = VerifyRequest::try_from(m).unwrap_err();
         assert_eq!(e.field, "state");
         assert_eq!(e.message, "missing field `state`");
         assert_eq!(e.field, json_error_field(|j| j.remove("state")));
@@ -622,9 +1045,9 @@ mod tests {
 
     #[test]
     fn missing_committed_is_named() {
-        let mut m = request_to_proto(&example());
+        let mut m = pb::VerifyRequest::from(&example());
         m.committed = None;
-        let e = request_from_proto(m).unwrap_err();
+        let e = VerifyRequest::try_from(m).unwrap_err();
         assert_eq!(e.field, "committed");
         assert_eq!(e.message, "missing field `committed`");
         assert_eq!(e.field, json_error_field(|j| j.remove("committed")));
@@ -632,11 +1055,11 @@ mod tests {
 
     #[test]
     fn bad_normal_length_is_named() {
-        let mut m = request_to_proto(&example());
+        let mut m = pb::VerifyRequest::from(&example());
         let h = m.human.as_mut().unwrap();
         h.light_curtains.push(h.light_curtains[0].clone());
         h.light_curtains[1].normal = vec![1.0, 0.0];
-        let e = request_from_proto(m).unwrap_err();
+        let e = VerifyRequest::try_from(m).unwrap_err();
         assert_eq!(e.field, "human.light_curtains[1].normal");
         assert!(e.message.contains("length 2"), "{}", e.message);
         let rest = json_error_field(|j| {
@@ -650,10 +1073,10 @@ mod tests {
 
     #[test]
     fn candidate_without_trajectory_passes_to_validation() {
-        let mut m = request_to_proto(&example());
+        let mut m = pb::VerifyRequest::from(&example());
         m.candidates[0].trajectory = None;
         m.candidates[0].stop = false;
-        let r = request_from_proto(m).unwrap();
+        let r = VerifyRequest::try_from(m).unwrap();
         assert_eq!(r.candidates[0].trajectory, None);
         assert!(!r.candidates[0].stop);
         match verifier().verify(&r) {
@@ -671,10 +1094,10 @@ mod tests {
             let resp = v.verify(&r).expect("the example verifies");
             assert_eq!(resp.verdicts.len(), 2);
             assert_eq!(resp.verdicts.iter().all(|v| v.sets.is_some()), include_sets);
-            let bytes = response_to_proto(&resp).encode_to_vec();
+            let bytes = pb::VerifyResponse::from(&resp).encode_to_vec();
             let m = pb::VerifyResponse::decode(bytes.as_slice()).unwrap();
             assert_eq!(m.selected.map(|s| s as usize), resp.selected);
-            assert_eq!(response_from_proto(m).unwrap(), resp);
+            assert_eq!(VerifyResponse::try_from(m).unwrap(), resp);
         }
     }
 
@@ -682,7 +1105,7 @@ mod tests {
     fn bad_reason_is_rejected() {
         let mut m = pb::VerifyResponse {
             selected: None,
-            verdicts: vec![verdict_to_proto(&Verdict {
+            verdicts: vec![pb::Verdict::from(&Verdict {
                 name: "x".into(),
                 safe: false,
                 reason: Reason::NoStop,
@@ -698,10 +1121,10 @@ mod tests {
         };
         assert_eq!(m.verdicts[0].reason, pb::Reason::NoStop as i32);
         m.verdicts[0].reason = pb::Reason::Unspecified as i32;
-        let e = response_from_proto(m.clone()).unwrap_err();
-        assert!(e.starts_with("verdicts[0].reason"), "{e}");
+        let e = VerifyResponse::try_from(m.clone()).unwrap_err();
+        assert_eq!(e.field, "verdicts[0].reason", "{e}");
         m.verdicts[0].reason = 42;
-        assert!(response_from_proto(m).is_err());
+        assert!(VerifyResponse::try_from(m).is_err());
     }
 
     #[test]
@@ -713,15 +1136,17 @@ mod tests {
             Reason::VelocityLimit,
             Reason::TorqueLimit,
             Reason::NoStop,
+            Reason::SamplingLimit,
         ] {
-            let p = reason_to_proto(r);
-            assert_eq!(reason_from_proto(p as i32), Some(r));
+            let p = pb::Reason::from(r);
+            assert_eq!(reason(p as i32), Ok(r));
             // the proto name is REASON_ + the JSON name in upper case
             let json = serde_json::to_value(r).unwrap();
             let name = format!("REASON_{}", json.as_str().unwrap().to_uppercase());
             assert_eq!(p.as_str_name(), name);
         }
-        assert_eq!(reason_from_proto(0), None);
+        assert_eq!(reason(0).unwrap_err().field, "reason");
+        assert!(reason(42).is_err());
     }
 
     #[test]
@@ -732,14 +1157,14 @@ mod tests {
             cells: 1234,
             memory_bytes: 56789,
             engine: "table".into(),
-            source: "built".into(),
+            source: TableSource::Built,
             build_seconds: Some(1.5),
             path: None,
         };
         let info = RobotInfo::new(&model, &VerifierConfig::default(), &[0.5; 6], Some(table));
-        let bytes = robot_info_to_proto(&info).encode_to_vec();
+        let bytes = pb::RobotInfo::from(&info).encode_to_vec();
         let m = pb::RobotInfo::decode(bytes.as_slice()).unwrap();
         assert_eq!(m.dof, 6);
-        assert_eq!(robot_info_from_proto(m).unwrap(), info);
+        assert_eq!(RobotInfo::try_from(m).unwrap(), info);
     }
 }

@@ -119,20 +119,25 @@ impl ServiceError {
         ErrorBody {
             error: self.message(),
             field: self.field().to_string(),
-            code: self.code_name().to_string(),
+            code: self.error_code(),
+        }
+    }
+
+    /// The gRPC code of the JSON body.
+    pub fn error_code(&self) -> ErrorCode {
+        match self.code() {
+            tonic::Code::InvalidArgument => ErrorCode::InvalidArgument,
+            tonic::Code::Unavailable => ErrorCode::Unavailable,
+            tonic::Code::ResourceExhausted => ErrorCode::ResourceExhausted,
+            tonic::Code::DeadlineExceeded => ErrorCode::DeadlineExceeded,
+            tonic::Code::Unimplemented => ErrorCode::Unimplemented,
+            _ => ErrorCode::Internal,
         }
     }
 
     /// The gRPC code's canonical name (`INVALID_ARGUMENT`, …).
     pub fn code_name(&self) -> &'static str {
-        match self.code() {
-            tonic::Code::InvalidArgument => "INVALID_ARGUMENT",
-            tonic::Code::Unavailable => "UNAVAILABLE",
-            tonic::Code::ResourceExhausted => "RESOURCE_EXHAUSTED",
-            tonic::Code::DeadlineExceeded => "DEADLINE_EXCEEDED",
-            tonic::Code::Unimplemented => "UNIMPLEMENTED",
-            _ => "INTERNAL",
-        }
+        self.error_code().as_str()
     }
 }
 
@@ -157,15 +162,52 @@ impl From<VerifyError> for ServiceError {
     }
 }
 
-/// The JSON error body.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+/// The JSON error body. Never accompanied by a verdict that was not computed.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize, utoipa::ToSchema)]
 pub struct ErrorBody {
     /// What is wrong.
     pub error: String,
-    /// The offending field's path (empty when not about a field).
+    /// Path of the offending field, e.g.
+    /// `candidates[1].trajectory.pieces[3].coeffs`, or `body` for an
+    /// unreadable or too large body; empty when no single field is at fault.
     pub field: String,
-    /// The gRPC code name of the same error.
-    pub code: String,
+    /// The gRPC status code of the same error.
+    pub code: ErrorCode,
+}
+
+/// The gRPC status code of an error, as its canonical name: 400
+/// `INVALID_ARGUMENT`, 503 `UNAVAILABLE` (not ready) or `RESOURCE_EXHAUSTED`
+/// (overloaded), 504 `DEADLINE_EXCEEDED`, 404/405 `UNIMPLEMENTED`, 500
+/// `INTERNAL`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, utoipa::ToSchema)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
+pub enum ErrorCode {
+    /// Bad input.
+    InvalidArgument,
+    /// Not ready yet.
+    Unavailable,
+    /// Overloaded.
+    ResourceExhausted,
+    /// The deadline passed.
+    DeadlineExceeded,
+    /// No such route or method.
+    Unimplemented,
+    /// Something the service could not compute.
+    Internal,
+}
+
+impl ErrorCode {
+    /// The canonical name (`INVALID_ARGUMENT`, …).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ErrorCode::InvalidArgument => "INVALID_ARGUMENT",
+            ErrorCode::Unavailable => "UNAVAILABLE",
+            ErrorCode::ResourceExhausted => "RESOURCE_EXHAUSTED",
+            ErrorCode::DeadlineExceeded => "DEADLINE_EXCEEDED",
+            ErrorCode::Unimplemented => "UNIMPLEMENTED",
+            ErrorCode::Internal => "INTERNAL",
+        }
+    }
 }
 
 impl IntoResponse for ServiceError {

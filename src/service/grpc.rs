@@ -15,11 +15,11 @@ use tokio_stream::{Stream, StreamExt};
 use tonic::{Request, Response, Status, Streaming};
 
 use super::compute;
-use super::convert::{request_from_proto, response_to_proto, robot_info_to_proto};
 use super::error::ServiceError;
 use super::metrics;
 use super::proto::v1 as pb;
 use super::state::AppState;
+use crate::verify::VerifyRequest;
 
 /// The `Verifier` service over the shared state.
 pub struct GrpcVerifier {
@@ -101,11 +101,11 @@ impl GrpcVerifier {
                 format!("message of {len} bytes is larger than {limit} bytes"),
             ))
         } else {
-            request_from_proto(msg).map_err(ServiceError::from)
+            VerifyRequest::try_from(msg).map_err(ServiceError::from)
         };
         let req = req.inspect_err(|e| metrics::record_rejection(e.cause()))?;
         let resp = compute::verify(&self.state, req, transport, client_deadline).await?;
-        Ok(response_to_proto(&resp))
+        Ok(pb::VerifyResponse::from(&resp))
     }
 }
 
@@ -177,7 +177,7 @@ impl pb::verifier_server::Verifier for GrpcVerifier {
         _request: Request<pb::GetRobotRequest>,
     ) -> Result<Response<pb::RobotInfo>, Status> {
         let engine = self.state.engine().ok_or(ServiceError::NotReady)?;
-        Ok(Response::new(robot_info_to_proto(&engine.info)))
+        Ok(Response::new(pb::RobotInfo::from(&engine.info)))
     }
 }
 

@@ -22,10 +22,10 @@ mod server;
 mod state;
 mod tls;
 
-pub use error::{ErrorBody, ServiceError};
+pub use error::{ErrorBody, ErrorCode, ServiceError};
 pub use grpc::GrpcVerifier;
 pub use openapi::openapi_document;
 pub use robot_info::{
-    ControllerInfo, JointInfo, RobotInfo, TableSummary, UncertaintyInfo, VerifierInfo,
+    ControllerInfo, JointInfo, RobotInfo, TableSource, TableSummary, VerifierInfo,
 };
 pub use server::{SHUTDOWN_GRACE, ServeError, Server};

@@ -4,12 +4,14 @@
 //! bound `W`, the verifier settings that shape a request, and the cell table.
 
 use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
 
-use crate::robot::{ControlLaw, RobotModel};
+use crate::robot::{ControlLaw, RobotModel, StateUncertainty};
+use crate::schema::JointVector;
 use crate::verify::{BrakingConfig, VerifierConfig};
 
 /// Limits of one joint.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct JointInfo {
     /// Name of the link the joint moves.
     pub name: String,
@@ -24,35 +26,30 @@ pub struct JointInfo {
 }
 
 /// The computed-torque controller (diagonal gains, one value per joint).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct ControllerInfo {
     /// The control law (`"pd"` or `"pid"`).
     pub law: ControlLaw,
     /// Position gains `Kp`, 1/s².
+    #[schema(value_type = JointVector)]
     pub kp: Vec<f64>,
     /// Velocity gains `Kv`, 1/s.
+    #[schema(value_type = JointVector)]
     pub kv: Vec<f64>,
     /// Integral gains `Ki`, 1/s³ (zeros for PD).
+    #[schema(value_type = JointVector)]
     pub ki: Vec<f64>,
     /// Model error `τ_ME` per joint, N·m.
+    #[schema(value_type = JointVector)]
     pub model_error: Vec<f64>,
     /// The drive's minor cycle, s (0: the law is evaluated continuously).
     pub sample_time: f64,
     /// Half-widths of the error of the state the drive's law is evaluated at.
-    pub measurement_error: UncertaintyInfo,
-}
-
-/// Half-widths of a measurement error.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct UncertaintyInfo {
-    /// Joint positions, rad.
-    pub q: Vec<f64>,
-    /// Joint velocities, rad/s.
-    pub qd: Vec<f64>,
+    pub measurement_error: StateUncertainty,
 }
 
 /// The verifier settings that matter to a client.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct VerifierInfo {
     /// Time step of the reachable sets' grid, s.
     pub time_step: f64,
@@ -88,7 +85,7 @@ impl From<&VerifierConfig> for VerifierInfo {
 }
 
 /// The cell table behind the verifier's torque bounds and `W`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct TableSummary {
     /// The grid specification (its display form).
     pub grid: String,
@@ -96,18 +93,21 @@ pub struct TableSummary {
     pub cells: usize,
     /// Memory the table occupies, bytes.
     pub memory_bytes: usize,
-    /// The torque engine (`"table"`, `"direct"` or `"intersection"`).
+    /// The torque engine (`table.engine`: `table`, `direct` or
+    /// `intersection`).
+    #[schema(value_type = crate::config::EngineKind)]
     pub engine: String,
-    /// `"loaded"` (from a file) or `"built"` (at start-up).
-    pub source: String,
-    /// Time taken to build the table, s (`None` when loaded).
+    /// Where the table came from.
+    pub source: TableSource,
+    /// Time taken to obtain the table at start-up (building it, or loading
+    /// it from `path`), s; null when unknown.
     pub build_seconds: Option<f64>,
     /// The file the table was loaded from or saved to.
     pub path: Option<String>,
 }
 
 /// The robot and the verifier, as `GET /v1/robot` and gRPC `GetRobot` return them.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct RobotInfo {
     /// Human-readable robot name.
     pub name: String,
@@ -121,8 +121,9 @@ pub struct RobotInfo {
     /// The controller.
     pub controller: ControllerInfo,
     /// The least state uncertainty a request may give, and its default (half-widths).
-    pub state_uncertainty: UncertaintyInfo,
+    pub state_uncertainty: StateUncertainty,
     /// The disturbance bound `W` per joint (`|H⁻¹ τ_ME| ≤ W`), rad/s².
+    #[schema(value_type = JointVector)]
     pub disturbance: Vec<f64>,
     /// The verifier settings.
     pub verifier: VerifierInfo,
@@ -162,18 +163,35 @@ impl RobotInfo {
                 ki: c.ki.clone(),
                 model_error: c.model_error.clone(),
                 sample_time: c.sample_time,
-                measurement_error: UncertaintyInfo {
-                    q: c.measurement_error.q.clone(),
-                    qd: c.measurement_error.qd.clone(),
-                },
+                measurement_error: c.measurement_error.clone(),
             },
-            state_uncertainty: UncertaintyInfo {
-                q: model.state_uncertainty.q.clone(),
-                qd: model.state_uncertainty.qd.clone(),
-            },
+            state_uncertainty: model.state_uncertainty.clone(),
             disturbance: disturbance.to_vec(),
             verifier: VerifierInfo::from(config),
             table,
+        }
+    }
+}
+
+/// Where the service's cell table came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum TableSource {
+    /// Loaded from `table.path`.
+    Loaded,
+    /// Built at start-up over `table.grid` (and saved to `table.path` when set).
+    Built,
+    /// Handed to the server by the embedding program (`Server::with_table`).
+    Provided,
+}
+
+impl TableSource {
+    /// The name on the wire (`loaded`, `built`, `provided`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TableSource::Loaded => "loaded",
+            TableSource::Built => "built",
+            TableSource::Provided => "provided",
         }
     }
 }

@@ -25,6 +25,7 @@ use tower_http::trace::TraceLayer;
 
 use super::grpc::GrpcVerifier;
 use super::proto::v1::verifier_server::VerifierServer;
+use super::robot_info::TableSource;
 use super::state::{AppState, load_or_build_table, summary};
 use super::{metrics, rest, tls};
 use crate::cells::CellTable;
@@ -133,7 +134,7 @@ impl Server {
                         Some(t) => {
                             t.check_model(&st.model)
                                 .map_err(|e| format!("table: {e}"))?;
-                            let s = summary(&t, "provided", 0.0, None);
+                            let s = summary(&t, TableSource::Provided, 0.0, None);
                             (t, s)
                         }
                         None => {

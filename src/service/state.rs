@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use tokio::sync::Semaphore;
 
-use super::robot_info::{RobotInfo, TableSummary};
+use super::robot_info::{RobotInfo, TableSource, TableSummary};
 use crate::cells::{CellTable, GridSpec, TorqueEngine};
 use crate::config::{EngineKind, ServiceConfig};
 use crate::robot::RobotModel;
@@ -127,7 +127,7 @@ pub(crate) fn load_or_build_table(
             seconds = secs,
             "cell table loaded"
         );
-        let summary = summary(&table, "loaded", secs, Some(p));
+        let summary = summary(&table, TableSource::Loaded, secs, Some(p));
         return Ok((table, summary));
     }
     let spec = GridSpec::parse(grid, model).map_err(|e| format!("table.grid: {e}"))?;
@@ -164,14 +164,14 @@ pub(crate) fn load_or_build_table(
             .map_err(|e| format!("table.path: cannot save: {e}"))?;
         tracing::info!(path = %p.display(), bytes, "cell table saved");
     }
-    let summary = summary(&table, "built", secs, path);
+    let summary = summary(&table, TableSource::Built, secs, path);
     Ok((table, summary))
 }
 
 /// The table part of `GET /v1/robot`.
 pub(crate) fn summary(
     table: &CellTable,
-    source: &str,
+    source: TableSource,
     seconds: f64,
     path: Option<&Path>,
 ) -> TableSummary {
@@ -180,7 +180,7 @@ pub(crate) fn summary(
         cells: table.cell_count(),
         memory_bytes: table.memory_bytes(),
         engine: String::new(),
-        source: source.to_string(),
+        source,
         build_seconds: Some(seconds),
         path: path.map(|p| p.display().to_string()),
     }

@@ -40,12 +40,14 @@ const OVERFLOW_BOUND: f64 = 1e290;
 
 /// One piece: `duration` (s) and one polynomial row per joint, coefficients in
 /// ascending powers of the local time (`coeffs[j][k]` in rad/s^k).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Piece {
     /// Duration of the piece (s), finite and > 0 when valid.
+    #[schema(exclusive_minimum = 0.0)]
     pub duration: f64,
     /// `coeffs[j]` = joint `j`'s coefficients `[c0, c1, …]` (at most 8).
+    #[schema(value_type = crate::schema::JointPolynomials)]
     pub coeffs: Vec<Vec<f64>>,
 }
 
@@ -225,10 +227,12 @@ impl Default for ContinuityTolerance {
 
 /// A piecewise-polynomial trajectory of all joints; global time `t` (s) starts
 /// at 0 at the beginning of the first piece.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Trajectory {
-    /// The pieces, in time order.
+    /// The pieces, in time order (at least one; at most the service's
+    /// `verifier.max_pieces`).
+    #[schema(min_items = 1)]
     pub pieces: Vec<Piece>,
 }
 

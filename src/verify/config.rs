@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// The braking-time grid of the stop search (paper Fig. 4); every field has
 /// a default, so a configuration may set only some of them.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, utoipa::ToSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct BrakingConfig {
     /// Shortest braking time tried, s.

@@ -20,6 +20,6 @@ pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};
 pub(crate) use wire::error_field;
 pub use wire::{
-    CandidateIn, HumanIn, LightCurtainIn, LinkSetOut, OptionsIn, Reason, SetOut, StateIn,
-    TorqueBoundsOut, UncertaintyIn, Verdict, VerifyRequest, VerifyResponse, parse_request,
+    Candidate, Human, LightCurtain, LinkSet, MeasuredState, Options, ReachableSet, Reason,
+    StateUncertainty, TorqueBounds, Verdict, VerifyRequest, VerifyResponse, parse_request,
 };

@@ -37,7 +37,7 @@ use super::config::VerifierConfig;
 use super::disturbance::DynamicsBounds;
 use super::validate::{CandidatePlan, Validated, ValidationError, validate};
 use super::wire::{
-    LinkSetOut, Reason, SetOut, TorqueBoundsOut, Verdict, VerifyRequest, VerifyResponse,
+    LinkSet, ReachableSet, Reason, TorqueBounds, Verdict, VerifyRequest, VerifyResponse,
 };
 use crate::cells::{CellError, CellTable, TorqueEngine};
 use crate::interval::Interval;
@@ -120,7 +120,7 @@ struct SpanOutcome {
     violation: Option<Reason>,
     clearance: f64,
     torque: Option<Vec<Interval>>,
-    set: Option<SetOut>,
+    set: Option<ReachableSet>,
 }
 
 /// What a run over a range of intervals found.
@@ -131,7 +131,7 @@ struct Run {
     stationary_time: Option<f64>,
     clearance: f64,
     torque: Option<Vec<Interval>>,
-    sets: Vec<SetOut>,
+    sets: Vec<ReachableSet>,
 }
 
 impl Run {
@@ -882,7 +882,7 @@ impl CandidateCheck<'_> {
         }
         if want.sets {
             let nu = nu_out.as_ref().expect("computed for sets");
-            out.set = Some(SetOut {
+            out.set = Some(ReachableSet {
                 t0,
                 t1,
                 q_lo: q.iter().map(|x| x.lo()).collect(),
@@ -908,7 +908,7 @@ impl CandidateCheck<'_> {
                     .flat_map(|(link, e)| e.capsules.iter().map(move |c| (link, c)))
                     .map(|(link, c)| {
                         c.zonotope()
-                            .map(|z| LinkSetOut::new(link, &z))
+                            .map(|z| LinkSet::new(link, &z))
                             .map_err(|e| VerifyError::Internal(format!("link set: {e}")))
                     })
                     .collect::<Result<_, _>>()?,
@@ -1134,7 +1134,7 @@ impl CandidateCheck<'_> {
                 stationary_time: if safe { run.stationary_time } else { None },
                 clearance: (!run.clearance.is_nan() && run.clearance != f64::INFINITY)
                     .then_some(run.clearance),
-                torque_bounds: run.torque.as_ref().map(|t| TorqueBoundsOut {
+                torque_bounds: run.torque.as_ref().map(|t| TorqueBounds {
                     lo: t.iter().map(|x| x.lo()).collect(),
                     hi: t.iter().map(|x| x.hi()).collect(),
                 }),

@@ -11,7 +11,7 @@
 use reachguard::interval::Interval;
 use reachguard::robot::{Data, RobotModel, forward_kinematics, inertia_matrix, rnea};
 use reachguard::trajectory::{JointState, Trajectory};
-use reachguard::verify::SetOut;
+use reachguard::verify::ReachableSet;
 use reachguard::zonotope::Zonotope;
 
 use super::Rng;
@@ -532,13 +532,13 @@ impl HumanCheck {
 
 /// The sets of a verdict, prepared for fast checks.
 pub struct Checked<'a> {
-    pub sets: &'a [SetOut],
+    pub sets: &'a [ReachableSet],
     /// Per set: per capsule zonotope, `(link, slabs)`.
     pub capsules: Vec<Vec<(usize, Slabs)>>,
 }
 
 impl<'a> Checked<'a> {
-    pub fn new(sets: &'a [SetOut]) -> Self {
+    pub fn new(sets: &'a [ReachableSet]) -> Self {
         let capsules = sets
             .iter()
             .map(|s| {
@@ -585,7 +585,7 @@ pub fn check_sample(
     }
     tally.points += 1;
     let inside = |lo: f64, x: f64, hi: f64| lo <= x && x <= hi;
-    let ok_any = |f: &dyn Fn(&SetOut) -> bool| holders.iter().any(|&i| f(&c.sets[i]));
+    let ok_any = |f: &dyn Fn(&ReachableSet) -> bool| holders.iter().any(|&i| f(&c.sets[i]));
     for j in 0..model.dof() {
         if !ok_any(&|set| inside(set.q_lo[j], s.q[j], set.q_hi[j])) {
             let set = &c.sets[holders[0]];
@@ -607,7 +607,7 @@ pub fn check_sample(
                 ),
             );
         }
-        let with_tau: Vec<&SetOut> = holders
+        let with_tau: Vec<&ReachableSet> = holders
             .iter()
             .map(|&i| &c.sets[i])
             .filter(|set| set.tau_lo.is_some())

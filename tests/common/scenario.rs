@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use reachguard::trajectory::{Trajectory, rest_to_rest};
-use reachguard::verify::{CandidateIn, HumanIn, LightCurtainIn, OptionsIn, StateIn, VerifyRequest};
+use reachguard::verify::{Candidate, Human, LightCurtain, MeasuredState, Options, VerifyRequest};
 
 /// A rest-to-rest quintic master from `a` to `b` over `t` seconds.
 pub fn master(a: &[f64], b: &[f64], t: f64) -> Trajectory {
@@ -17,14 +17,14 @@ pub fn request_along(
     m: &Trajectory,
     t0: f64,
     cycle: f64,
-    curtains: Vec<LightCurtainIn>,
+    curtains: Vec<LightCurtain>,
     include_sets: bool,
 ) -> VerifyRequest {
     let s = m.state_at(t0).unwrap();
     let committed = m.slice(t0, t0 + cycle).unwrap();
     let follow = m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap();
     VerifyRequest {
-        state: StateIn {
+        state: MeasuredState {
             q: s.q.clone(),
             qd: s.qd.clone(),
             integral: None,
@@ -32,29 +32,29 @@ pub fn request_along(
         state_uncertainty: None,
         committed,
         candidates: vec![
-            CandidateIn {
+            Candidate {
                 name: "follow".into(),
                 trajectory: Some(follow),
                 stop: false,
             },
-            CandidateIn {
+            Candidate {
                 name: "stop".into(),
                 trajectory: None,
                 stop: true,
             },
         ],
-        human: HumanIn {
+        human: Human {
             light_curtains: curtains,
             v_max: Some(2.0),
             response_time: Some(0.05),
         },
-        options: OptionsIn { include_sets },
+        options: Options { include_sets },
     }
 }
 
 /// The paper's light curtain: normal x, offset `d`.
-pub fn curtain_x(d: f64) -> LightCurtainIn {
-    LightCurtainIn {
+pub fn curtain_x(d: f64) -> LightCurtain {
+    LightCurtain {
         normal: [1.0, 0.0, 0.0],
         offset: d,
         since_interrupted: None,

@@ -130,3 +130,28 @@ pub async fn start_unready(config: ServiceConfig) -> TestServer {
         handle: Some(handle),
     }
 }
+
+/// A fresh path under the temp dir (its directory is removed on drop).
+pub struct TempTable(pub std::path::PathBuf);
+
+impl TempTable {
+    /// A path no other test uses.
+    pub fn new() -> TempTable {
+        static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let dir = std::env::temp_dir().join(format!(
+            "reachguard-test-table-{}-{}",
+            std::process::id(),
+            COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed)
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        TempTable(dir.join("cells.rgcells"))
+    }
+}
+
+impl Drop for TempTable {
+    fn drop(&mut self) {
+        if let Some(dir) = self.0.parent() {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+    }
+}
