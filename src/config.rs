@@ -23,11 +23,14 @@ use std::fmt;
 use std::net::SocketAddr;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
+use crate::cells::{CellError, CellTable, TorqueEngine};
+use crate::robot::RobotModel;
 use crate::verify::VerifierConfig;
 
 /// The prefix of the environment variables of the configuration.
@@ -205,6 +208,20 @@ impl EngineKind {
             EngineKind::Table => "table",
             EngineKind::Direct => "direct",
             EngineKind::Intersection => "intersection",
+        }
+    }
+
+    /// The torque engine of this kind over `table`, refusing a table built
+    /// for another model than `model` (`Direct` uses no table).
+    pub fn torque_engine(
+        self,
+        table: Arc<CellTable>,
+        model: &RobotModel,
+    ) -> Result<TorqueEngine, CellError> {
+        match self {
+            EngineKind::Table => TorqueEngine::table(table, model),
+            EngineKind::Direct => Ok(TorqueEngine::Direct),
+            EngineKind::Intersection => TorqueEngine::intersection(table, model),
         }
     }
 }

@@ -16,13 +16,15 @@
 //! * [`verify`] — the verifier: Def. 3 for every candidate with its stop.
 //!
 //! The service around it: [`service`] (gRPC and REST adapters) and
-//! [`config`] (the service configuration).
+//! [`config`] (the service configuration); [`list`] parses the lists of
+//! numbers that the command line and query strings give.
 #![warn(missing_docs)]
 
 pub mod cells;
 pub mod config;
 pub mod human;
 pub mod interval;
+pub mod list;
 pub mod reach;
 pub mod robot;
 pub mod scalar;

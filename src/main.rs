@@ -4,6 +4,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use reachguard::cells::{CellTable, OpenTableError, TableEvent, TableSpec, load_or_build};
+use reachguard::config::EngineKind;
+use reachguard::list::parse_finite_list;
 use reachguard::robot::{DynamicsReport, RobotModel};
 
 /// reachguard — formal online safety verification for robot arms under
@@ -107,29 +110,41 @@ enum Engine {
     Intersection,
 }
 
-/// Loads the cell table at `path`, or builds it (and saves it to `path` when given).
-fn open_table(
-    model: &RobotModel,
-    path: Option<&PathBuf>,
-    grid: &str,
-) -> Result<reachguard::cells::CellTable, String> {
-    use reachguard::cells::{CellTable, GridSpec};
-    if let Some(p) = path.filter(|p| p.exists()) {
-        return CellTable::load(p, model).map_err(|e| format!("--table: {e}"));
+impl From<Engine> for EngineKind {
+    fn from(e: Engine) -> Self {
+        match e {
+            Engine::Table => EngineKind::Table,
+            Engine::Direct => EngineKind::Direct,
+            Engine::Intersection => EngineKind::Intersection,
+        }
     }
-    let spec = GridSpec::parse(grid, model).map_err(|e| format!("--grid: {e}"))?;
-    eprintln!(
-        "building the cell table: {} cells over {spec}",
-        spec.total_cells()
-    );
-    let start = std::time::Instant::now();
-    let table = CellTable::build(model, &spec, |_, _| {}).map_err(|e| e.to_string())?;
-    eprintln!("built in {:.2} s", start.elapsed().as_secs_f64());
-    if let Some(p) = path {
-        table.save(p).map_err(|e| format!("--table: {e}"))?;
-        eprintln!("saved to {}", p.display());
-    }
-    Ok(table)
+}
+
+/// Loads the cell table at `path`, or builds it (and saves it to `path` when
+/// given), as the service does; progress on stderr, errors naming the flags.
+fn open_table(model: &RobotModel, path: Option<&PathBuf>, grid: &str) -> Result<CellTable, String> {
+    let source = TableSpec {
+        path: path.map(PathBuf::as_path),
+        grid,
+        create_dirs: false,
+    };
+    let opened = load_or_build(model, source, |event| match event {
+        TableEvent::Building { spec } => eprintln!(
+            "building the cell table: {} cells over {spec}",
+            spec.total_cells()
+        ),
+        TableEvent::Built { seconds, .. } => eprintln!("built in {seconds:.2} s"),
+        TableEvent::Saved { path, .. } => eprintln!("saved to {}", path.display()),
+        TableEvent::Loading { .. } | TableEvent::Loaded { .. } | TableEvent::Progress { .. } => {}
+    })
+    .map_err(|e| match e {
+        OpenTableError::Grid(e) => format!("--grid: {e}"),
+        OpenTableError::Build(e) => e.to_string(),
+        e @ (OpenTableError::Load(_)
+        | OpenTableError::CreateDir { .. }
+        | OpenTableError::Save(_)) => format!("--table: {e}"),
+    })?;
+    Ok(opened.table)
 }
 
 /// `reachguard verify`: one request in, the response out.
@@ -141,7 +156,6 @@ fn verify(
     engine: Engine,
     pretty: bool,
 ) -> Result<String, String> {
-    use reachguard::cells::TorqueEngine;
     use reachguard::verify::{Verifier, VerifierConfig, VerifyError, parse_request};
     use std::io::Read;
     use std::sync::Arc;
@@ -159,12 +173,10 @@ fn verify(
     let table = Arc::new(open_table(&model, table, grid)?);
     let inertia = reachguard::verify::DynamicsBounds::from_table(&table, &model)
         .map_err(|e| e.to_string())?;
-    let engine = match engine {
-        Engine::Table => TorqueEngine::table(table, &model),
-        Engine::Direct => Ok(TorqueEngine::Direct),
-        Engine::Intersection => TorqueEngine::intersection(table, &model),
-    }
-    .map_err(|e| e.to_string())?;
+    let engine = EngineKind::from(engine)
+        .torque_engine(table, &model)
+        .map_err(|e| e.to_string())?;
+    // the built-in verifier settings (the service's come from its configuration)
     let verifier = Verifier::new(model, &inertia, engine, VerifierConfig::default())
         .map_err(|e| e.to_string())?;
     let resp = verifier.verify(&req).map_err(|e| match e {
@@ -177,21 +189,6 @@ fn verify(
         serde_json::to_string(&resp)
     }
     .map_err(|e| e.to_string())
-}
-
-/// Parses a comma-separated list of numbers given for `flag`.
-fn parse_list(flag: &str, text: &str) -> Result<Vec<f64>, String> {
-    text.split(',')
-        .enumerate()
-        .map(|(i, s)| {
-            let s = s.trim();
-            match s.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                Ok(v) => Err(format!("{flag}: value {} must be finite, got {v}", i + 1)),
-                Err(_) => Err(format!("{flag}: value {} is not a number: {s:?}", i + 1)),
-            }
-        })
-        .collect()
 }
 
 fn load_robot(path: Option<&PathBuf>) -> Result<RobotModel, String> {
@@ -209,10 +206,11 @@ fn dynamics(
 ) -> Result<String, String> {
     let model = load_robot(robot)?;
     let n = model.dof();
-    let q = parse_list("--q", q)?;
+    let list = |flag: &str, text: &str| parse_finite_list(flag, text).map_err(|e| e.to_string());
+    let q = list("--q", q)?;
     let zeros = vec![0.0; n];
-    let qd = qd.map_or(Ok(zeros.clone()), |s| parse_list("--qd", s))?;
-    let qdd = qdd.map_or(Ok(zeros), |s| parse_list("--qdd", s))?;
+    let qd = qd.map_or(Ok(zeros.clone()), |s| list("--qd", s))?;
+    let qdd = qdd.map_or(Ok(zeros), |s| list("--qdd", s))?;
     let report = DynamicsReport::compute(&model, &q, &qd, &qdd).map_err(|e| format!("--{e}"))?;
     serde_json::to_string(&report).map_err(|e| e.to_string())
 }

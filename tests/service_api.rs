@@ -381,6 +381,12 @@ async fn bad_inputs_are_refused_with_the_field_named_and_the_server_keeps_servin
         assert!(f.starts_with(field_prefix), "{what}: field {f:?} in {resp}");
         assert!(!resp["error"].as_str().unwrap().is_empty());
     }
+    // the oversized body says so (not "cannot read"), with the limit
+    let (_, resp) = rest_verify(&s, " ".repeat(70_000)).await;
+    assert_eq!(
+        resp["error"], "request body larger than 65536 bytes",
+        "{resp}"
+    );
     // a missing field names it in the message
     let mut v = good.clone();
     v.as_object_mut().unwrap().remove("state");

@@ -23,6 +23,7 @@
 //! * `build` — one cell's enclosures and the parallel build ([`CellTable::build`]);
 //! * `table` — [`CellTable`] and [`CellTable::lookup`];
 //! * `file` — the versioned, checksummed file ([`CellTable::save`], [`CellTable::load`]);
+//! * `open` — [`load_or_build`]: the file at a path, else a build saved there;
 //! * `torque` — [`torque_bounds`] and [`w_bound`];
 //! * `engine` — [`direct_torque_bounds`] (interval RNEA) and [`TorqueEngine`];
 //! * `error` — [`CellError`], [`TableFileError`].
@@ -36,6 +37,7 @@ mod grid;
 mod inverse;
 mod layout;
 mod multidual;
+mod open;
 mod sweep;
 mod table;
 mod torque;
@@ -47,6 +49,7 @@ pub use error::{CellError, TableFileError};
 pub use file::{FORMAT_VERSION, MAGIC};
 pub use grid::{GridSpec, MAX_CELLS, MAX_CELLS_PER_JOINT};
 pub use multidual::MultiDual;
+pub use open::{OpenTableError, OpenedTable, TableEvent, TableOrigin, TableSpec, load_or_build};
 pub use table::{CellEnclosure, CellLocation, CellTable, dynamics_fingerprint};
 pub use torque::{PER_CELL_LIMIT, hinv_bound, torque_bounds, w_bound};
 

@@ -15,6 +15,7 @@ use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 
+use crate::list::ListError;
 use crate::verify::{ValidationError, VerifyError};
 
 /// A request the service could not answer with verdicts.
@@ -146,6 +147,27 @@ impl From<ValidationError> for ServiceError {
         ServiceError::Invalid {
             field: e.field,
             message: e.message,
+        }
+    }
+}
+
+/// A list in a query string: the field with the 0-based entry
+/// (`q[2]: not a number: "x"`), as the other field errors name it.
+impl From<ListError> for ServiceError {
+    fn from(e: ListError) -> Self {
+        match e {
+            ListError::NotANumber { field, index, text } => ServiceError::invalid(
+                format!("{field}[{index}]"),
+                format!("not a number: {text:?}"),
+            ),
+            ListError::NotFinite {
+                field,
+                index,
+                value,
+            } => ServiceError::invalid(
+                format!("{field}[{index}]"),
+                format!("must be a finite number, got {value}"),
+            ),
         }
     }
 }

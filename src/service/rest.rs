@@ -28,6 +28,7 @@ use super::metrics;
 use super::robot_info::RobotInfo;
 use super::state::AppState;
 use crate::interval::Interval;
+use crate::list::parse_list;
 use crate::robot::{DynamicsReport, check_joint_vector};
 use crate::schema::{DynamicsJointVector, JointMatrix, JointVector};
 use crate::verify::{VerifyRequest, VerifyResponse, parse_request};
@@ -81,20 +82,31 @@ async fn method_not_allowed(method: axum::http::Method, uri: axum::http::Uri) ->
 /// Reads the whole body, refusing more than `limit` bytes with a 400 that
 /// names the body.
 async fn read_body(body: Body, limit: usize) -> Result<Bytes, ServiceError> {
-    axum::body::to_bytes(body, limit).await.map_err(|e| {
-        let mut chain = e.to_string();
-        let mut src = std::error::Error::source(&e);
-        while let Some(s) = src {
-            chain.push_str(&format!(": {s}"));
-            src = s.source();
+    use http_body_util::{BodyExt, Limited};
+    match Limited::new(body, limit).collect().await {
+        Ok(collected) => Ok(collected.to_bytes()),
+        Err(e) if is_length_limit(e.as_ref()) => Err(ServiceError::invalid(
+            "body",
+            format!("request body larger than {limit} bytes"),
+        )),
+        Err(e) => Err(ServiceError::invalid(
+            "body",
+            format!("cannot read the request body: {e}"),
+        )),
+    }
+}
+
+/// Whether `e`, or an error it wraps, is a body's length limit (ours, or the
+/// `server.max_request_bytes` layer's in front of it).
+fn is_length_limit(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut cur = Some(e);
+    while let Some(e) = cur {
+        if e.is::<http_body_util::LengthLimitError>() {
+            return true;
         }
-        let too_large = chain.contains("length limit");
-        if too_large {
-            ServiceError::invalid("body", format!("request body larger than {limit} bytes"))
-        } else {
-            ServiceError::invalid("body", format!("cannot read the request body: {e}"))
-        }
-    })
+        cur = e.source();
+    }
+    false
 }
 
 /// Verify the candidates of one major cycle.
@@ -395,19 +407,6 @@ fn matrix_bounds(m: &crate::interval::IntervalMatrix) -> MatrixBounds {
         lo: rows(|x| x.lo()),
         hi: rows(|x| x.hi()),
     }
-}
-
-/// Parses `a,b,c` for field `field`.
-fn parse_list(field: &str, text: &str) -> Result<Vec<f64>, ServiceError> {
-    text.split(',')
-        .enumerate()
-        .map(|(i, s)| {
-            let s = s.trim();
-            s.parse::<f64>().map_err(|_| {
-                ServiceError::invalid(format!("{field}[{i}]"), format!("not a number: {s:?}"))
-            })
-        })
-        .collect()
 }
 
 /// The cell-table entry that holds a configuration (debugging).

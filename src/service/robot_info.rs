@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
+use crate::cells::TableOrigin;
 use crate::robot::{ControlLaw, RobotModel, StateUncertainty};
 use crate::schema::JointVector;
 use crate::verify::{BrakingConfig, VerifierConfig};
@@ -192,6 +193,16 @@ impl TableSource {
             TableSource::Loaded => "loaded",
             TableSource::Built => "built",
             TableSource::Provided => "provided",
+        }
+    }
+}
+
+/// A table the service opened itself: loaded or built.
+impl From<TableOrigin> for TableSource {
+    fn from(origin: TableOrigin) -> Self {
+        match origin {
+            TableOrigin::Loaded => TableSource::Loaded,
+            TableOrigin::Built => TableSource::Built,
         }
     }
 }

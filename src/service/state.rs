@@ -11,8 +11,8 @@ use std::time::Instant;
 use tokio::sync::Semaphore;
 
 use super::robot_info::{RobotInfo, TableSource, TableSummary};
-use crate::cells::{CellTable, GridSpec, TorqueEngine};
-use crate::config::{EngineKind, ServiceConfig};
+use crate::cells::{CellTable, OpenTableError, TableEvent, TableSpec, load_or_build};
+use crate::config::ServiceConfig;
 use crate::robot::RobotModel;
 use crate::verify::DynamicsBounds;
 use crate::verify::Verifier;
@@ -81,12 +81,12 @@ impl AppState {
         let inertia =
             DynamicsBounds::from_table(&table, model).map_err(|e| format!("table: {e}"))?;
         let w = inertia.w.clone();
-        let engine = match self.config.table.engine {
-            EngineKind::Table => TorqueEngine::table(table.clone(), model),
-            EngineKind::Direct => Ok(TorqueEngine::Direct),
-            EngineKind::Intersection => TorqueEngine::intersection(table.clone(), model),
-        }
-        .map_err(|e| format!("table.engine: {e}"))?;
+        let engine = self
+            .config
+            .table
+            .engine
+            .torque_engine(table.clone(), model)
+            .map_err(|e| format!("table.engine: {e}"))?;
         summary.engine = engine.name().to_string();
         let verifier = Verifier::new(
             model.clone(),
@@ -109,7 +109,9 @@ impl AppState {
 }
 
 /// Loads the cell table at `path` or builds it over `grid` (saving it to
-/// `path`), logging progress. Runs on the calling thread (a blocking one).
+/// `path`, creating its directory), logging progress and counting the cells
+/// built in `progress`; errors name `table.path` or `table.grid`. Runs on
+/// the calling thread (a blocking one).
 pub(crate) fn load_or_build_table(
     model: &RobotModel,
     path: Option<&Path>,
@@ -117,55 +119,56 @@ pub(crate) fn load_or_build_table(
     progress: &(AtomicUsize, AtomicUsize),
 ) -> Result<(CellTable, TableSummary), String> {
     let started = Instant::now();
-    if let Some(p) = path.filter(|p| p.exists()) {
-        tracing::info!(path = %p.display(), "loading the cell table");
-        let table = CellTable::load(p, model).map_err(|e| format!("table.path: {e}"))?;
-        let secs = started.elapsed().as_secs_f64();
-        tracing::info!(
+    let logged = AtomicUsize::new(0);
+    let source = TableSpec {
+        path,
+        grid,
+        create_dirs: true,
+    };
+    let opened = load_or_build(model, source, |event| match event {
+        TableEvent::Loading { path } => {
+            tracing::info!(path = %path.display(), "loading the cell table");
+        }
+        TableEvent::Loaded { table, seconds } => tracing::info!(
             cells = table.cell_count(),
             grid = %table.spec(),
-            seconds = secs,
+            seconds,
             "cell table loaded"
-        );
-        let summary = summary(&table, TableSource::Loaded, secs, Some(p));
-        return Ok((table, summary));
-    }
-    let spec = GridSpec::parse(grid, model).map_err(|e| format!("table.grid: {e}"))?;
-    let total = spec.total_cells();
-    tracing::info!(cells = total, grid = %spec, "building the cell table");
-    progress.1.store(total, Ordering::Relaxed);
-    let logged = AtomicUsize::new(0);
-    let table = CellTable::build(model, &spec, |done, total| {
-        progress.0.store(done, Ordering::Relaxed);
-        let tenth = done * 10 / total.max(1);
-        if logged.fetch_max(tenth, Ordering::Relaxed) < tenth {
-            tracing::info!(
-                done,
-                total,
-                seconds = started.elapsed().as_secs_f64(),
-                "building the cell table"
-            );
+        ),
+        TableEvent::Building { spec } => {
+            let total = spec.total_cells();
+            tracing::info!(cells = total, grid = %spec, "building the cell table");
+            progress.1.store(total, Ordering::Relaxed);
+        }
+        TableEvent::Progress { done, total } => {
+            progress.0.store(done, Ordering::Relaxed);
+            let tenth = done * 10 / total.max(1);
+            if logged.fetch_max(tenth, Ordering::Relaxed) < tenth {
+                tracing::info!(
+                    done,
+                    total,
+                    seconds = started.elapsed().as_secs_f64(),
+                    "building the cell table"
+                );
+            }
+        }
+        TableEvent::Built { table, seconds } => {
+            tracing::info!(cells = table.cell_count(), seconds, "cell table built")
+        }
+        TableEvent::Saved { path, bytes } => {
+            tracing::info!(path = %path.display(), bytes, "cell table saved");
         }
     })
-    .map_err(|e| format!("table: {e}"))?;
-    let secs = started.elapsed().as_secs_f64();
-    tracing::info!(
-        cells = table.cell_count(),
-        seconds = secs,
-        "cell table built"
-    );
-    if let Some(p) = path {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("table.path: cannot create {}: {e}", dir.display()))?;
-        }
-        let bytes = table
-            .save(p)
-            .map_err(|e| format!("table.path: cannot save: {e}"))?;
-        tracing::info!(path = %p.display(), bytes, "cell table saved");
-    }
-    let summary = summary(&table, TableSource::Built, secs, path);
-    Ok((table, summary))
+    .map_err(|e| match e {
+        OpenTableError::Load(e) => format!("table.path: {e}"),
+        OpenTableError::Grid(e) => format!("table.grid: {e}"),
+        OpenTableError::Build(e) => format!("table: {e}"),
+        e @ OpenTableError::CreateDir { .. } => format!("table.path: {e}"),
+        OpenTableError::Save(e) => format!("table.path: cannot save: {e}"),
+    })?;
+    let source = TableSource::from(opened.origin);
+    let summary = summary(&opened.table, source, opened.seconds, path);
+    Ok((opened.table, summary))
 }
 
 /// The table part of `GET /v1/robot`.

@@ -123,6 +123,60 @@ struct SpanOutcome {
     set: Option<ReachableSet>,
 }
 
+/// A span of intervals under check: `k .. k + count`, over `[t0, t1]` (s,
+/// enclosing the exact times).
+#[derive(Clone, Copy, Debug)]
+struct Span {
+    k: usize,
+    count: usize,
+    t0: f64,
+    t1: f64,
+}
+
+/// What the drive may hold during a span (see `CandidateCheck::held_inputs`).
+struct HeldInputs {
+    /// The measured positions: the true state over `[t0 − T_s, t1]` widened
+    /// by the measurement noise, hulled over the pieces.
+    q: Vec<Interval>,
+    /// The measured velocities, likewise.
+    qd: Vec<Interval>,
+    /// `ν` per joint, one vector per piece active in `[t0 − T_s, t1]` (at
+    /// least one).
+    nu: Vec<Vec<Interval>>,
+}
+
+impl HeldInputs {
+    /// The hull of `ν` over the pieces, per joint (`n` joints).
+    fn nu_hull(&self, n: usize) -> Vec<Interval> {
+        (0..n)
+            .map(|j| {
+                self.nu
+                    .iter()
+                    .map(|v| v[j])
+                    .reduce(Interval::hull)
+                    .expect("a piece")
+            })
+            .collect()
+    }
+}
+
+/// The torque check of a span's held inputs.
+struct TorqueCheck {
+    /// The hull of the demanded torques over every piece; `None` when the
+    /// measured state leaves the table's joint range.
+    tau: Option<Vec<Interval>>,
+    /// [`Reason::TorqueLimit`] when `tau` exceeds the limits,
+    /// [`Reason::JointLimit`] when the measured state leaves the table's
+    /// joint range (the robot is at its joint limit within the noise).
+    violation: Option<Reason>,
+}
+
+/// The collision check on a span's clearance: `≤ 0` is a collision, and so
+/// is a clearance that is not a number (never "far").
+fn collision(clearance: f64) -> Option<Reason> {
+    (clearance.is_nan() || clearance <= 0.0).then_some(Reason::Collision)
+}
+
 /// What a run over a range of intervals found.
 #[derive(Clone, Debug)]
 struct Run {
@@ -529,6 +583,14 @@ impl Verifier {
         )
     }
 
+    /// The span of the `count` intervals from `k`: from the start of the
+    /// first to the end of the last.
+    fn span(&self, k: usize, count: usize) -> Span {
+        let (t0, _) = self.interval_times(k);
+        let (_, t1) = self.interval_times(k + count - 1);
+        Span { k, count, t0, t1 }
+    }
+
     /// The first interval whose start may lie after `t` (s): intervals before
     /// it end by `t`.
     fn first_interval_after(&self, t: f64) -> usize {
@@ -693,7 +755,7 @@ struct Prefix {
     k_stop: usize,
 }
 
-impl CandidateCheck<'_> {
+impl<'a> CandidateCheck<'a> {
     /// The error bounds of joint `j` over the span of intervals `k .. k + count`.
     fn error(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorInterval {
         let v = self.ver;
@@ -719,9 +781,18 @@ impl CandidateCheck<'_> {
         h.inflate(by)
     }
 
+    /// The error bounds of every joint over the span of intervals `k .. k + count`.
+    fn errors(&self, track: &Track<'_>, k: usize, count: usize) -> Vec<ErrorInterval> {
+        (0..self.ver.model.dof())
+            .map(|j| self.error(track, j, k, count))
+            .collect()
+    }
+
     /// Checks the `count` intervals from `k` of `track` as one span (the hull
-    /// of their boxes: sound for each of them, looser). Stationarity is only
-    /// decided for single intervals.
+    /// of their boxes: sound for each of them, looser), in the order of Def. 3:
+    /// joint and velocity limits, the clearance to the human, the held
+    /// torques; the sets when asked for. Stationarity is only decided for
+    /// single intervals.
     fn check_span(
         &mut self,
         track: &Track<'_>,
@@ -729,17 +800,68 @@ impl CandidateCheck<'_> {
         count: usize,
         want: Want,
     ) -> Result<SpanOutcome, VerifyError> {
-        let v = self.ver;
         self.r.check_deadline()?;
-        let n = v.model.dof();
-        let (t0, _) = v.interval_times(k);
-        let (_, t1) = v.interval_times(k + count - 1);
-        let errs: Vec<ErrorInterval> = (0..n).map(|j| self.error(track, j, k, count)).collect();
-        // the true state: one box per trajectory piece active in the span
-        // (positions and velocities are continuous, their hull is kept)
+        let v = self.ver;
+        let span = v.span(k, count);
+        let errs = self.errors(track, k, count);
+        let (q, qd) = self.true_state(track, &span, &errs);
+        let v_stat = v.config.stationary_speed;
+        debug_assert!(
+            !(count == 1 && span.t0 >= track.t_still && qd.iter().all(|x| x.mag() <= v_stat)),
+            "stationary intervals are cut off by run()"
+        );
+        // the link sets are only needed against a human or for the output
+        let lin = (want.sets || !self.r.v.human.curtains.is_empty()).then(|| self.link_sets(&q));
+        let clearance = lin
+            .as_ref()
+            .map_or(f64::INFINITY, |l| self.clearance(l, span.t1));
+        let limit = self.limits(&q, &qd);
+        let mut violation = limit.or_else(|| collision(clearance));
+        // torques need the state inside the joint limits; a span with a
+        // violation is bisected, and its torques are not needed
+        let need_torque =
+            want.torque && limit != Some(Reason::JointLimit) && (count == 1 || violation.is_none());
+        let held = (need_torque || want.sets).then(|| self.held_inputs(track, &span, &errs));
+        let mut torque = None;
+        if let Some(held) = held.as_ref().filter(|_| need_torque) {
+            let check = self.held_torque(held)?;
+            violation = violation.or(check.violation);
+            torque = check.tau;
+        }
+        let set = if want.sets {
+            let held = held.as_ref().expect("computed for sets");
+            let lin = lin.as_ref().expect("built for sets");
+            Some(self.set_out(&span, (&q, &qd), torque.as_deref(), held, lin)?)
+        } else {
+            None
+        };
+        Ok(SpanOutcome {
+            violation,
+            clearance,
+            torque,
+            set,
+        })
+    }
+
+    /// The true state over `span`: `q ⊆ q_des([t]) ⊖ E_e`,
+    /// `q̇ ⊆ q̇_des([t]) ⊖ E_ė` with the span's error bounds `errs`, one box per
+    /// trajectory piece active in the span and their hull (positions and
+    /// velocities are continuous, so the hull is sound over the joins).
+    fn true_state(
+        &self,
+        track: &Track<'_>,
+        span: &Span,
+        errs: &[ErrorInterval],
+    ) -> (Vec<Interval>, Vec<Interval>) {
+        let n = self.ver.model.dof();
         let mut q = vec![Interval::ZERO; n];
         let mut qd = vec![Interval::ZERO; n];
-        for (p, des) in track.timeline.piece_ranges(t0, t1).iter().enumerate() {
+        for (p, des) in track
+            .timeline
+            .piece_ranges(span.t0, span.t1)
+            .iter()
+            .enumerate()
+        {
             for j in 0..n {
                 let (qj, qdj) = (des.q[j] - errs[j].e, des.qd[j] - errs[j].ed);
                 if p == 0 {
@@ -751,170 +873,185 @@ impl CandidateCheck<'_> {
                 }
             }
         }
-        let v_stat = v.config.stationary_speed;
-        debug_assert!(
-            !(count == 1 && t0 >= track.t_still && qd.iter().all(|x| x.mag() <= v_stat)),
-            "stationary intervals are cut off by run()"
-        );
-        let limits = v.model.links.iter().map(|l| &l.limits);
-        // strict: the a priori argument needs the state inside the open limits
+        (q, qd)
+    }
+
+    /// The joint and velocity limits on the true-state boxes: the first one
+    /// broken, joints first. Strict: the a priori argument (`W` over the
+    /// joint limits, the bounds of `H⁻¹`) needs the state inside the open
+    /// limits.
+    fn limits(&self, q: &[Interval], qd: &[Interval]) -> Option<Reason> {
+        let limits = self.ver.model.links.iter().map(|l| &l.limits);
         let joint_ok = q
             .iter()
             .zip(limits.clone())
             .all(|(x, l)| l.q_min < x.lo() && x.hi() < l.q_max);
         let speed_ok = qd.iter().zip(limits).all(|(x, l)| x.mag() < l.qd_max);
-        let mut out = SpanOutcome {
-            violation: None,
-            clearance: f64::INFINITY,
-            torque: None,
-            set: None,
-        };
-        // the link sets are only needed against a human or for the output
-        let lin = (want.sets || !self.r.v.human.curtains.is_empty())
-            .then(|| Linearization::new(&v.model, &v.geometry, &mut self.data, &q));
-        if let Some(lin) = &lin {
-            out.clearance = self
-                .r
-                .v
-                .human
-                .clearance(t1, |dir, norm| lin.max_support(dir, norm));
-        }
-        out.violation = if !joint_ok {
+        if !joint_ok {
             Some(Reason::JointLimit)
         } else if !speed_ok {
             Some(Reason::VelocityLimit)
-        } else if out.clearance.is_nan() || out.clearance <= 0.0 {
-            // a clearance that is not a number is a collision, never "far"
-            Some(Reason::Collision)
         } else {
             None
+        }
+    }
+
+    /// The link enclosures (eq. 6) over the joint box `q`: every point of
+    /// every link for every configuration in `q`.
+    fn link_sets(&mut self, q: &[Interval]) -> Linearization<'a> {
+        let v = self.ver;
+        Linearization::new(&v.model, &v.geometry, &mut self.data, q)
+    }
+
+    /// The clearance of the link sets `lin` to the human until `t1` (light
+    /// curtains, eq. 7), m: a lower bound of the distance, `≤ 0` or NaN when
+    /// they may touch.
+    fn clearance(&self, lin: &Linearization<'_>, t1: f64) -> f64 {
+        self.r
+            .v
+            .human
+            .clearance(t1, |dir, norm| lin.max_support(dir, norm))
+    }
+
+    /// The inputs the drive may hold during `span`. The torque applied in
+    /// `[t0, t1]` was computed at a sample in `[t0 − T_s, t1]` from the
+    /// measured state and the desired acceleration then: the error bounds
+    /// reach back one sample time (whole intervals, `errs` when that is the
+    /// span itself), the true state is widened by the measurement noise, and
+    /// `ν = q̈_des + feedback` is widened by the noise's share of the feedback
+    /// (and the integrator's drift), per trajectory piece active then.
+    fn held_inputs(&self, track: &Track<'_>, span: &Span, errs: &[ErrorInterval]) -> HeldInputs {
+        let v = self.ver;
+        let n = v.model.dof();
+        let ctl = &v.model.controller;
+        let ts = ctl.sample_time;
+        let back = if ts > 0.0 {
+            (ts / v.config.time_step).ceil() as usize
+        } else {
+            0
         };
-        // the held torque: computed at a sample in [t0 − T_s, t1] from the
-        // measured state and the desired acceleration then
-        let need_torque = want.torque && joint_ok && (count == 1 || out.violation.is_none());
-        let mut nu_out = None;
-        if need_torque || want.sets {
-            let ts = v.model.controller.sample_time;
-            let back = if ts > 0.0 {
-                (ts / v.config.time_step).ceil() as usize
-            } else {
-                0
-            };
-            let kb = k.saturating_sub(back);
-            let (tb, _) = v.interval_times(kb);
-            let ta = if ts > 0.0 {
-                (t0 - ts).max(tb).max(0.0)
-            } else {
-                t0
-            };
-            let werrs: Vec<ErrorInterval> = if kb == k {
-                errs.clone()
-            } else {
-                (0..n)
-                    .map(|j| self.error(track, j, kb, k + count - kb))
-                    .collect()
-            };
-            let ctl = &v.model.controller;
-            let mut qs = vec![Interval::ZERO; n];
-            let mut qds = vec![Interval::ZERO; n];
-            let mut nus: Vec<Vec<Interval>> = Vec::with_capacity(2);
-            for (p, des) in track.timeline.piece_ranges(ta, t1).iter().enumerate() {
-                let mut nu = Vec::with_capacity(n);
-                for j in 0..n {
-                    let qj = (des.q[j] - werrs[j].e).inflate(ctl.measurement_error.q[j]);
-                    let qdj = (des.qd[j] - werrs[j].ed).inflate(ctl.measurement_error.qd[j]);
-                    if p == 0 {
-                        qs[j] = qj;
-                        qds[j] = qdj;
-                    } else {
-                        qs[j] = qs[j].hull(qj);
-                        qds[j] = qds[j].hull(qdj);
-                    }
-                    nu.push(des.qdd[j] + werrs[j].feedback.inflate(track.nu_noise[j]));
+        let kb = span.k.saturating_sub(back);
+        let (tb, _) = v.interval_times(kb);
+        let ta = if ts > 0.0 {
+            (span.t0 - ts).max(tb).max(0.0)
+        } else {
+            span.t0
+        };
+        let reached;
+        let werrs = if kb == span.k {
+            errs
+        } else {
+            reached = self.errors(track, kb, span.k + span.count - kb);
+            &reached
+        };
+        let mut qs = vec![Interval::ZERO; n];
+        let mut qds = vec![Interval::ZERO; n];
+        let mut nus: Vec<Vec<Interval>> = Vec::with_capacity(2);
+        for (p, des) in track.timeline.piece_ranges(ta, span.t1).iter().enumerate() {
+            let mut nu = Vec::with_capacity(n);
+            for j in 0..n {
+                let qj = (des.q[j] - werrs[j].e).inflate(ctl.measurement_error.q[j]);
+                let qdj = (des.qd[j] - werrs[j].ed).inflate(ctl.measurement_error.qd[j]);
+                if p == 0 {
+                    qs[j] = qj;
+                    qds[j] = qdj;
+                } else {
+                    qs[j] = qs[j].hull(qj);
+                    qds[j] = qds[j].hull(qdj);
                 }
-                nus.push(nu);
+                nu.push(des.qdd[j] + werrs[j].feedback.inflate(track.nu_noise[j]));
             }
-            let nu_hull: Vec<Interval> = (0..n)
-                .map(|j| {
-                    nus.iter()
-                        .map(|v| v[j])
-                        .reduce(Interval::hull)
-                        .expect("a piece")
-                })
-                .collect();
-            if need_torque {
-                let mut tau: Option<Vec<Interval>> = None;
-                let mut failed = false;
-                for nu in &nus {
-                    match v
-                        .torque
-                        .torque_bounds(&v.model, &mut self.data, &qs, &qds, nu)
-                    {
-                        Ok(t) => {
-                            tau = Some(match tau {
-                                None => t,
-                                Some(h) => h.iter().zip(&t).map(|(a, b)| a.hull(*b)).collect(),
-                            })
-                        }
-                        Err(CellError::OutOfGrid { .. }) => failed = true,
-                        // two sound engines that disagree: a bug, never a verdict
-                        Err(e) => return Err(VerifyError::Internal(format!("torque bounds: {e}"))),
-                    }
-                }
-                match (tau, failed) {
-                    (Some(tau), false) => {
-                        let within = tau
-                            .iter()
-                            .zip(&v.model.links)
-                            .all(|(t, l)| t.mag() <= l.limits.tau_max);
-                        if !within && out.violation.is_none() {
-                            out.violation = Some(Reason::TorqueLimit);
-                        }
-                        out.torque = Some(tau);
-                    }
-                    // the measured state may leave the table's joint range:
-                    // the robot is at its joint limit within the noise
-                    _ if out.violation.is_none() => out.violation = Some(Reason::JointLimit),
-                    _ => {}
-                }
-            }
-            nu_out = Some(nu_hull);
+            nus.push(nu);
         }
-        if want.sets {
-            let nu = nu_out.as_ref().expect("computed for sets");
-            out.set = Some(ReachableSet {
-                t0,
-                t1,
-                q_lo: q.iter().map(|x| x.lo()).collect(),
-                q_hi: q.iter().map(|x| x.hi()).collect(),
-                qd_lo: qd.iter().map(|x| x.lo()).collect(),
-                qd_hi: qd.iter().map(|x| x.hi()).collect(),
-                tau_lo: out
-                    .torque
-                    .as_ref()
-                    .map(|t| t.iter().map(|x| x.lo()).collect()),
-                tau_hi: out
-                    .torque
-                    .as_ref()
-                    .map(|t| t.iter().map(|x| x.hi()).collect()),
-                nu_lo: nu.iter().map(|x| x.lo()).collect(),
-                nu_hi: nu.iter().map(|x| x.hi()).collect(),
-                links: lin
-                    .as_ref()
-                    .expect("built for sets")
-                    .enclosures()
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(link, e)| e.capsules.iter().map(move |c| (link, c)))
-                    .map(|(link, c)| {
-                        c.zonotope()
-                            .map(|z| LinkSet::new(link, &z))
-                            .map_err(|e| VerifyError::Internal(format!("link set: {e}")))
+        HeldInputs {
+            q: qs,
+            qd: qds,
+            nu: nus,
+        }
+    }
+
+    /// The demanded torques of the held inputs and their check: the torque
+    /// engine's bounds over the measured-state box with each piece's `ν`,
+    /// hulled, against the torque limits. A measured state outside the
+    /// table's joint range is a [`Reason::JointLimit`] (the robot is at its
+    /// joint limit within the noise; every piece is still evaluated); any
+    /// other engine error — two sound engines that disagree — is a bug: an
+    /// internal error, never a verdict.
+    fn held_torque(&mut self, held: &HeldInputs) -> Result<TorqueCheck, VerifyError> {
+        let v = self.ver;
+        let mut tau: Option<Vec<Interval>> = None;
+        let mut out_of_grid = false;
+        for nu in &held.nu {
+            match v
+                .torque
+                .torque_bounds(&v.model, &mut self.data, &held.q, &held.qd, nu)
+            {
+                Ok(t) => {
+                    tau = Some(match tau {
+                        None => t,
+                        Some(h) => h.iter().zip(&t).map(|(a, b)| a.hull(*b)).collect(),
                     })
-                    .collect::<Result<_, _>>()?,
-            });
+                }
+                Err(CellError::OutOfGrid { .. }) => out_of_grid = true,
+                Err(e) => return Err(VerifyError::Internal(format!("torque bounds: {e}"))),
+            }
         }
-        Ok(out)
+        Ok(match (tau, out_of_grid) {
+            (Some(tau), false) => TorqueCheck {
+                violation: self.torque_limit(&tau),
+                tau: Some(tau),
+            },
+            _ => TorqueCheck {
+                tau: None,
+                violation: Some(Reason::JointLimit),
+            },
+        })
+    }
+
+    /// The torque limits on the demanded torques `tau`: `|τ| ≤ τ_max` per joint.
+    fn torque_limit(&self, tau: &[Interval]) -> Option<Reason> {
+        let within = tau
+            .iter()
+            .zip(&self.ver.model.links)
+            .all(|(t, l)| t.mag() <= l.limits.tau_max);
+        (!within).then_some(Reason::TorqueLimit)
+    }
+
+    /// The sets of `span` for the output: the true-state boxes `(q, q̇)`, the
+    /// demanded torques (when checked), the hull of the held `ν` and one
+    /// zonotope per capsule of the link sets `lin`, in link order.
+    fn set_out(
+        &self,
+        span: &Span,
+        (q, qd): (&[Interval], &[Interval]),
+        torque: Option<&[Interval]>,
+        held: &HeldInputs,
+        lin: &Linearization<'_>,
+    ) -> Result<ReachableSet, VerifyError> {
+        let nu = held.nu_hull(self.ver.model.dof());
+        Ok(ReachableSet {
+            t0: span.t0,
+            t1: span.t1,
+            q_lo: q.iter().map(|x| x.lo()).collect(),
+            q_hi: q.iter().map(|x| x.hi()).collect(),
+            qd_lo: qd.iter().map(|x| x.lo()).collect(),
+            qd_hi: qd.iter().map(|x| x.hi()).collect(),
+            tau_lo: torque.map(|t| t.iter().map(|x| x.lo()).collect()),
+            tau_hi: torque.map(|t| t.iter().map(|x| x.hi()).collect()),
+            nu_lo: nu.iter().map(|x| x.lo()).collect(),
+            nu_hi: nu.iter().map(|x| x.hi()).collect(),
+            links: lin
+                .enclosures()
+                .iter()
+                .enumerate()
+                .flat_map(|(link, e)| e.capsules.iter().map(move |c| (link, c)))
+                .map(|(link, c)| {
+                    c.zonotope()
+                        .map(|z| LinkSet::new(link, &z))
+                        .map_err(|e| VerifyError::Internal(format!("link set: {e}")))
+                })
+                .collect::<Result<_, _>>()?,
+        })
     }
 
     /// Whether the robot is provably stationary over interval `k`: the desired
