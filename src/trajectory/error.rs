@@ -168,7 +168,7 @@ impl TrajectoryError {
         }
     }
 
-    fn field_mut(&mut self) -> &mut String {
+    pub(super) fn field_mut(&mut self) -> &mut String {
         match self {
             TrajectoryError::NoPieces { field }
             | TrajectoryError::NonFinite { field, .. }

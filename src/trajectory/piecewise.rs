@@ -760,6 +760,27 @@ mod tests {
     }
 
     #[test]
+    fn a_timeline_parses_every_row_once_and_names_a_malformed_one() {
+        let t = Timeline::new(two_pieces()).unwrap();
+        assert_eq!(t.polynomials(1)[0].coeffs(), [0.25, 1.0, 1.0]);
+        assert_eq!(t.polynomials(0)[1].coeffs(), [1.0, -1.0]);
+        assert!(t.start(1).contains(0.5) && t.end().contains(0.75));
+        let cases = [
+            (vec![vec![0.0], vec![]], "pieces[1].coeffs[1]"),
+            (vec![vec![0.0], vec![f64::NAN]], "pieces[1].coeffs[1][0]"),
+            (vec![vec![0.0; 9], vec![0.0]], "pieces[1].coeffs[0]"),
+        ];
+        for (rows, field) in cases {
+            let mut traj = two_pieces();
+            traj.pieces[1].coeffs = rows;
+            let e = Timeline::new(traj).unwrap_err();
+            assert_eq!(e.field(), field, "{e}");
+        }
+        let e = Timeline::new(Trajectory::new(vec![])).unwrap_err();
+        assert_eq!(e.field(), "pieces");
+    }
+
+    #[test]
     fn json_contract_round_trips() {
         let json = r#"{"pieces": [{"duration": 0.004, "coeffs": [[1.0, 2.0], [3.0]]}]}"#;
         let t: Trajectory = serde_json::from_str(json).unwrap();
@@ -1000,44 +1021,67 @@ mod tests {
 }
 
 /// A trajectory with its pieces located in global time once (start times as
-/// enclosures of the exact sums of durations), for repeated range queries
-/// without re-summing. [`Timeline::piece_ranges`] keeps the pieces apart, so a
-/// discontinuous acceleration at a join (a stop starting from an accelerating
-/// state) does not smear one piece's values over the other's time.
+/// enclosures of the exact sums of durations) and its rows parsed once into
+/// [`Polynomial`]s, for repeated range queries without re-summing or
+/// re-parsing: nothing downstream of [`Timeline::new`] can meet a malformed
+/// row. [`Timeline::piece_ranges`] keeps the pieces apart, so a discontinuous
+/// acceleration at a join (a stop starting from an accelerating state) does
+/// not smear one piece's values over the other's time.
 #[derive(Clone, Debug)]
-pub struct Timeline<'a> {
-    traj: &'a Trajectory,
+pub struct Timeline {
+    traj: Trajectory,
     starts: Vec<Interval>,
     end: Interval,
-    /// Every piece's joint polynomials, parsed once (`None`: a malformed row).
-    polys: Vec<Vec<Option<Polynomial>>>,
+    /// `polys[i][j]`: joint `j`'s polynomial on piece `i`.
+    polys: Vec<Vec<Polynomial>>,
 }
 
-impl<'a> Timeline<'a> {
-    /// Locates the pieces of `traj`; errors on a bad duration or no pieces.
-    pub fn new(traj: &'a Trajectory) -> Result<Self, TrajectoryError> {
+impl Timeline {
+    /// Locates and parses the pieces of `traj`; errors, naming the field
+    /// (`pieces[i].duration`, `pieces[i].coeffs[j]`, `pieces[i].coeffs[j][k]`),
+    /// on no pieces, a bad duration or a row that is not a polynomial.
+    pub fn new(traj: Trajectory) -> Result<Self, TrajectoryError> {
         if traj.pieces.is_empty() {
             return Err(TrajectoryError::NoPieces {
                 field: "pieces".into(),
             });
         }
         let mut starts = Vec::with_capacity(traj.pieces.len());
+        let mut polys = Vec::with_capacity(traj.pieces.len());
         let mut s = Interval::ZERO;
         for (i, p) in traj.pieces.iter().enumerate() {
             starts.push(s);
             s += Interval::point(checked_duration(p, i)?);
+            let rows = p.coeffs.iter().enumerate().map(|(j, row)| {
+                Polynomial::new(row).map_err(|mut e| {
+                    let at = e.field().strip_prefix("coeffs").unwrap_or("").to_string();
+                    *e.field_mut() = format!("pieces[{i}].coeffs[{j}]{at}");
+                    e
+                })
+            });
+            polys.push(rows.collect::<Result<Vec<_>, _>>()?);
         }
-        let polys = traj
-            .pieces
-            .iter()
-            .map(|p| (0..p.joints()).map(|j| p.polynomial(j)).collect())
-            .collect();
         Ok(Timeline {
             traj,
             starts,
             end: s,
             polys,
         })
+    }
+
+    /// The trajectory.
+    pub fn trajectory(&self) -> &Trajectory {
+        &self.traj
+    }
+
+    /// Piece `i`'s polynomials, one per joint.
+    pub fn polynomials(&self, i: usize) -> &[Polynomial] {
+        &self.polys[i]
+    }
+
+    /// An enclosure of the exact start time of piece `i`, s.
+    pub fn start(&self, i: usize) -> Interval {
+        self.starts[i]
     }
 
     /// An enclosure of the exact end time, s.
@@ -1087,10 +1131,7 @@ impl<'a> Timeline<'a> {
         let order = |k: usize| -> Vec<Interval> {
             self.polys[i]
                 .iter()
-                .map(|p| {
-                    p.as_ref()
-                        .map_or(Interval::ENTIRE, |p| p.derivative_range(k, lo, hi))
-                })
+                .map(|p| p.derivative_range(k, lo, hi))
                 .collect()
         };
         StateRanges {

@@ -46,9 +46,7 @@ use crate::reach::{
     InputPhases, Linearization, MotionBounds, ReachError, SampledControl,
 };
 use crate::robot::{Data, RobotModel};
-use crate::trajectory::{
-    BrakingGrid, Piece, Timeline, Trajectory, TrajectoryError, stop_trajectory,
-};
+use crate::trajectory::{BrakingGrid, Timeline, Trajectory, TrajectoryError, stop_trajectory};
 
 /// Why a request produced no verdicts.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -294,7 +292,7 @@ struct Joins {
 
 /// A desired trajectory under check with everything its error bounds need.
 struct Track<'t> {
-    timeline: Timeline<'t>,
+    timeline: &'t Timeline,
     /// Uniform inflation per joint and direction.
     slack: Vec<[f64; DIRECTIONS]>,
     pulses: Vec<Pulse>,
@@ -613,29 +611,25 @@ impl Verifier {
         (s.hi() - t.lo()).abs() <= JOIN_ON_SAMPLE && (t.hi() - s.lo()).abs() <= JOIN_ON_SAMPLE
     }
 
-    /// The joins of `pieces` (consecutive pairs) starting at global time `t0`
-    /// (s) into `out`.
+    /// The joins of the pieces of `timeline` from piece `from` on
+    /// (consecutive pairs) into `out`.
     #[allow(clippy::needless_range_loop)] // per joint, as in the formula
-    fn add_joins(&self, pieces: &[Piece], t0: Interval, out: &mut Joins) {
+    fn add_joins(&self, timeline: &Timeline, from: usize, out: &mut Joins) {
         let n = self.model.dof();
         if out.jumps.is_empty() {
             out.jumps = vec![Interval::ZERO; n];
         }
         let ctl = &self.model.controller;
-        let mut t = t0;
-        for w in pieces.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
-            t += Interval::point(a.duration);
-            let tau = Interval::point(a.duration);
+        let pieces = &timeline.trajectory().pieces;
+        let mut t = timeline.start(from);
+        for i in from..pieces.len().saturating_sub(1) {
+            let duration = pieces[i].duration;
+            t += Interval::point(duration);
+            let tau = Interval::point(duration);
+            let (a, b) = (timeline.polynomials(i), timeline.polynomials(i + 1));
             let mut amp = vec![0.0; n];
             for j in 0..n {
-                // validated requests parse; a row that does not is treated as
-                // an unbounded jump (never as none)
-                let (Some(pa), Some(pb)) = (a.polynomial(j), b.polynomial(j)) else {
-                    out.jumps[j] = Interval::ENTIRE;
-                    amp[j] = f64::INFINITY;
-                    continue;
-                };
+                let (pa, pb) = (&a[j], &b[j]);
                 let jump = |order: usize| {
                     (pa.eval_derivative_interval(order, tau)
                         - pb.eval_derivative_interval(order, Interval::ZERO))
@@ -718,16 +712,13 @@ impl Verifier {
     }
 
     /// Bounds of the desired motion of `pieces` (speed, acceleration, jerk).
-    fn motion(&self, pieces: &[Piece]) -> MotionBounds {
+    fn motion(&self, timeline: &Timeline, from: usize) -> MotionBounds {
         let n = self.model.dof();
         let mut m = MotionBounds::zero(n);
-        for p in pieces {
+        for (i, p) in timeline.trajectory().pieces.iter().enumerate().skip(from) {
             for (order, out) in [(1, &mut m.qd), (2, &mut m.qdd), (3, &mut m.jerk)] {
-                for (o, r) in out
-                    .iter_mut()
-                    .zip(p.derivative_ranges(order, 0.0, p.duration))
-                {
-                    *o = o.max(r.mag());
+                for (o, poly) in out.iter_mut().zip(timeline.polynomials(i)) {
+                    *o = o.max(poly.derivative_range(order, 0.0, p.duration).mag());
                 }
             }
         }
@@ -745,7 +736,8 @@ struct CandidateCheck<'a> {
 
 /// The first phase of a candidate: its own motion (committed + candidate).
 struct Prefix {
-    traj: Trajectory,
+    /// `committed ++ candidate` (or the committed alone), parsed.
+    timeline: Timeline,
     joins: Joins,
     motion: MotionBounds,
     /// `W` per joint over the prefix.
@@ -1149,18 +1141,19 @@ impl<'a> CandidateCheck<'a> {
             CandidatePlan::Move(t) => self.r.v.committed.clone().then(t.clone()),
             CandidatePlan::Stop => self.r.v.committed.clone(),
         };
+        let timeline = Timeline::new(traj)?;
         let mut joins = Joins::default();
-        v.add_joins(&traj.pieces, Interval::ZERO, &mut joins);
-        let motion = v.motion(&traj.pieces);
+        v.add_joins(&timeline, 0, &mut joins);
+        let motion = v.motion(&timeline, 0);
         let (slack, pulses) = v.slack(&joins);
         let env = v.envelopes(self.r, &slack, &pulses);
         let d = match v.sampled.disturbance(&motion, &env, None) {
             Ok(d) => d,
             Err(_) => return Ok(Err(Run::failed(Reason::SamplingLimit, 0.0))),
         };
-        let k_stop = v.first_interval_after(traj.total_duration());
+        let k_stop = v.first_interval_after(timeline.trajectory().total_duration());
         Ok(Ok(Prefix {
-            traj,
+            timeline,
             joins,
             motion,
             w: d.w,
@@ -1174,7 +1167,7 @@ impl<'a> CandidateCheck<'a> {
         let v = self.ver;
         let (slack, pulses) = v.slack(&p.joins);
         let track = Track {
-            timeline: Timeline::new(&p.traj)?,
+            timeline: &p.timeline,
             slack,
             pulses,
             phases: p.w.iter().map(|&w| InputPhases::constant(w)).collect(),
@@ -1192,24 +1185,22 @@ impl<'a> CandidateCheck<'a> {
         want: Want,
     ) -> Result<(Run, Trajectory), VerifyError> {
         let v = self.ver;
-        let end = p.traj.end_state()?;
-        let t_s = p.traj.total_duration();
+        let traj = p.timeline.trajectory();
+        let end = traj.end_state()?;
+        let t_s = traj.total_duration();
         let horizon = v.reach.steps as f64 * v.config.time_step;
         let dwell = (horizon - t_s - t_b).max(0.0) + 2.0 * v.config.time_step;
         let stop = stop_trajectory(&end.q, &end.qd, t_b, dwell)?;
-        let mut full = p.traj.clone();
+        let mut full = traj.clone();
         full.append(&stop);
+        let full = Timeline::new(full)?;
         // the prefix's joins, the join to the stop, the stop's own joins
         let mut joins = p.joins.clone();
-        let seam = p.traj.pieces.len() - 1;
-        let seam_start = p.traj.pieces[..seam]
-            .iter()
-            .map(|x| Interval::point(x.duration))
-            .sum::<Interval>();
-        v.add_joins(&full.pieces[seam..], seam_start, &mut joins);
+        let seam = traj.pieces.len() - 1;
+        v.add_joins(&full, seam, &mut joins);
         let (slack, pulses) = v.slack(&joins);
         let env = v.envelopes(self.r, &slack, &pulses);
-        let motion = p.motion.max(&v.motion(&stop.pieces));
+        let motion = p.motion.max(&v.motion(&full, seam + 1));
         let d = match v.sampled.disturbance(&motion, &env, Some(&p.w)) {
             Ok(d) => d,
             Err(_) => {
@@ -1218,13 +1209,9 @@ impl<'a> CandidateCheck<'a> {
             }
         };
         // the desired motion is still from the end of the braking piece on
-        let braking_end = full.pieces[..full.pieces.len() - 1]
-            .iter()
-            .map(|x| Interval::point(x.duration))
-            .sum::<Interval>()
-            .hi();
+        let braking_end = full.start(full.trajectory().pieces.len() - 1).hi();
         let track = Track {
-            timeline: Timeline::new(&full)?,
+            timeline: &full,
             slack,
             pulses,
             phases: p
@@ -1320,7 +1307,7 @@ impl<'a> CandidateCheck<'a> {
             head.merge(full);
             return Ok(verdict(head, Some(grid[last]), Some(stop)));
         };
-        let t_s = p.traj.total_duration();
+        let t_s = p.timeline.trajectory().total_duration();
         let mut failed: Option<(Run, Trajectory, f64)> = None;
         let chosen = search_braking(grid, t_s, t_fail, |i| {
             let (run, stop) = self.stop_run(&p, grid[i], quick)?;
