@@ -7,7 +7,7 @@
 
 mod common;
 
-use common::service::{TempTable, config, start, start_unready};
+use common::service::{TempTable, TestServer, config, start, start_unready};
 use serde_json::{Value, json};
 
 /// A validator for the schema at `pointer` of `doc` (the whole document is
@@ -60,18 +60,22 @@ struct Call {
     status: u16,
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn every_route_answers_as_its_document_says() {
-    let s = start(config(&[])).await;
-    let http = reqwest::Client::new();
-    let doc: Value = http
-        .get(s.url("/v1/openapi.json"))
+/// The document the service at `s` serves.
+async fn document(http: &reqwest::Client, s: &TestServer) -> Value {
+    http.get(s.url("/v1/openapi.json"))
         .send()
         .await
         .unwrap()
         .json()
         .await
-        .unwrap();
+        .unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_route_answers_as_its_document_says() {
+    let s = start(config(&[])).await;
+    let http = reqwest::Client::new();
+    let doc = document(&http, &s).await;
     let mut with_sets = example();
     with_sets["options"] = json!({ "include_sets": true });
     let mut bad = example();
@@ -276,14 +280,7 @@ async fn not_ready_answers_as_documented() {
 async fn the_schema_and_the_service_agree_on_requests() {
     let s = start(config(&[])).await;
     let http = reqwest::Client::new();
-    let doc: Value = http
-        .get(s.url("/v1/openapi.json"))
-        .send()
-        .await
-        .unwrap()
-        .json()
-        .await
-        .unwrap();
+    let doc = document(&http, &s).await;
     let request = validator(
         &doc,
         "/paths/~1v1~1verify/post/requestBody/content/application~1json/schema",
