@@ -17,7 +17,9 @@
 //!
 //! The service around it: [`service`] (gRPC and REST adapters) and
 //! [`config`] (the service configuration); [`list`] parses the lists of
-//! numbers that the command line and query strings give.
+//! numbers that the command line and query strings give. [`sim`] is the
+//! simulated cell (true plant, drive, disturbance) the tests and the
+//! simulator client drive the verifier with.
 #![warn(missing_docs)]
 
 pub mod cells;
@@ -30,6 +32,7 @@ pub mod robot;
 pub mod scalar;
 pub mod schema;
 pub mod service;
+pub mod sim;
 pub mod trajectory;
 pub mod verify;
 pub mod zonotope;

@@ -1,5 +1,6 @@
 //! The true nonlinear PUMA 560 under computed-torque control as a drive runs
-//! it, for the Monte Carlo soundness tests: RK4 with a fine step, the law
+//! it, for the Monte Carlo soundness tests (the library's `reachguard::sim`
+//! plant, drive and disturbance): RK4 with a fine step, the law
 //! evaluated every minor cycle (`controller.sample_time`; 0 = at every RK4
 //! stage) from a noisy measurement and the torque held in between, a
 //! disturbance torque anywhere in `τ_ME` (constant, switching, bang-bang,
@@ -8,139 +9,19 @@
 //! the links' centres of mass, and the true distance to the human set.
 #![allow(dead_code)]
 
+use std::sync::Arc;
+
 use reachguard::interval::Interval;
-use reachguard::robot::{Data, RobotModel, forward_kinematics, inertia_matrix, rnea};
-use reachguard::trajectory::{JointState, Trajectory};
+use reachguard::robot::{Data, RobotModel, forward_kinematics, inertia_matrix};
+// re-exported for the tests that use them (not every test binary does)
+#[allow(unused_imports)]
+pub use reachguard::sim::{DISTURBANCES, Disturbance, Noise, desired_at};
+use reachguard::sim::{DisturbanceSource, Drive, Plant, Sensor};
+use reachguard::trajectory::Trajectory;
 use reachguard::verify::ReachableSet;
 use reachguard::zonotope::Zonotope;
 
 use super::Rng;
-
-/// How the disturbance torque `d(t) ∈ [−τ_ME, τ_ME]` behaves.
-#[derive(Clone, Copy, Debug)]
-pub enum Disturbance {
-    /// A constant, random corner or interior value.
-    Constant,
-    /// Piecewise constant, switching at random times (5–50 ms).
-    Switching,
-    /// Bang-bang against the tracking error velocity: `d = τ_ME·sign(ė)` or
-    /// its negation, pushing the error outward.
-    BangBang,
-    /// Bang-bang at a random frequency.
-    Square,
-    /// The worst case in acceleration space for one joint `j`:
-    /// `d = ±τ_ME ∘ sign(row j of H⁻¹(q))`, the sign following `ė_j` (outward)
-    /// or fixed.
-    AccelerationWorst,
-}
-
-pub const DISTURBANCES: [Disturbance; 5] = [
-    Disturbance::Constant,
-    Disturbance::Switching,
-    Disturbance::BangBang,
-    Disturbance::Square,
-    Disturbance::AccelerationWorst,
-];
-
-struct DisturbanceState {
-    kind: Disturbance,
-    value: Vec<f64>,
-    next_switch: f64,
-    freq: Vec<f64>,
-    phase: Vec<f64>,
-    sign: f64,
-    joint: usize,
-    follow_error: bool,
-}
-
-impl DisturbanceState {
-    fn new(kind: Disturbance, tau_me: &[f64], rng: &mut Rng) -> Self {
-        let pick = |rng: &mut Rng, t: f64| match rng.next_u64() % 3 {
-            0 => t,
-            1 => -t,
-            _ => rng.uniform(-t, t),
-        };
-        DisturbanceState {
-            kind,
-            value: tau_me.iter().map(|&t| pick(rng, t)).collect(),
-            next_switch: rng.uniform(0.005, 0.05),
-            freq: tau_me.iter().map(|_| rng.uniform(2.0, 40.0)).collect(),
-            phase: tau_me.iter().map(|_| rng.uniform(0.0, 6.3)).collect(),
-            sign: if rng.unit() < 0.5 { 1.0 } else { -1.0 },
-            joint: (rng.next_u64() % tau_me.len() as u64) as usize,
-            follow_error: rng.unit() < 0.7,
-        }
-    }
-
-    /// Advances the switching state to time `t` (between RK4 steps only, so the
-    /// disturbance is constant within a step for the piecewise kinds).
-    fn advance(&mut self, t: f64, tau_me: &[f64], rng: &mut Rng) {
-        if let Disturbance::Switching = self.kind {
-            while t >= self.next_switch {
-                for (v, &m) in self.value.iter_mut().zip(tau_me) {
-                    *v = if rng.unit() < 0.5 { m } else { -m };
-                }
-                self.next_switch += rng.uniform(0.005, 0.05);
-            }
-        }
-    }
-
-    /// The disturbance over the step starting at `t` with tracking error
-    /// velocity `ed`; `hinv()` gives `H⁻¹` at the true state.
-    fn value(
-        &self,
-        t: f64,
-        hinv: impl FnOnce() -> nalgebra::DMatrix<f64>,
-        ed: &[f64],
-        tau_me: &[f64],
-        out: &mut [f64],
-    ) {
-        let n = out.len();
-        match self.kind {
-            Disturbance::Constant | Disturbance::Switching => out.copy_from_slice(&self.value),
-            Disturbance::BangBang => {
-                for j in 0..n {
-                    let s = if ed[j] >= 0.0 { 1.0 } else { -1.0 };
-                    out[j] = self.sign * s * tau_me[j];
-                }
-            }
-            Disturbance::Square => {
-                for j in 0..n {
-                    let s = (std::f64::consts::TAU * self.freq[j] * t + self.phase[j]).sin();
-                    out[j] = if s >= 0.0 { tau_me[j] } else { -tau_me[j] };
-                }
-            }
-            Disturbance::AccelerationWorst => {
-                let hinv = hinv();
-                let j = self.joint;
-                // ë_j = … − (H⁻¹ d)_j: push the error outward (or one way)
-                let s = if self.follow_error {
-                    if ed[j] >= 0.0 { -1.0 } else { 1.0 }
-                } else {
-                    self.sign
-                };
-                for k in 0..n {
-                    let r = hinv[(j, k)];
-                    out[k] = s * if r >= 0.0 { tau_me[k] } else { -tau_me[k] };
-                }
-            }
-        }
-    }
-}
-
-/// How the drive's measurement error behaves (half-widths from the robot
-/// file's `controller.measurement_error`).
-#[derive(Clone, Copy, Debug)]
-pub enum Noise {
-    /// Exact measurements.
-    None,
-    /// Uniform in the box, fresh every sample.
-    Uniform,
-    /// A corner of the box, fresh every sample.
-    Corners,
-    /// Against the tracking error (the measurement reads the error smaller).
-    Adversarial,
-}
 
 /// One sampled point of a simulated run.
 pub struct Sample {
@@ -167,90 +48,29 @@ pub struct Run<'a> {
     pub t_end: f64,
 }
 
-/// The desired state at `t`, from the piece that starts at or before `t`:
-/// a sample at a join (within 1e-9 s) takes the new piece, as the contract
-/// says (`old`: the piece that ends there, for tests of a drive that breaks it).
-pub fn desired_at(traj: &Trajectory, t: f64, old: bool) -> JointState {
-    let mut start = 0.0;
-    let last = traj.pieces.len() - 1;
-    for (i, p) in traj.pieces.iter().enumerate() {
-        let end = start + p.duration;
-        let at_join = (t - end).abs() < 1e-9;
-        if i == last || t < end - 1e-9 || (at_join && old) {
-            let tau = (t - start).clamp(0.0, p.duration);
-            return p.state_at(tau);
-        }
-        start = end;
-    }
-    unreachable!("a piece")
-}
-
 /// Simulates `run`, calling `observe` at every step point (including t = 0).
 /// The right-hand side is smooth within a step: steps end at the samples
 /// (where the held torque changes) and the disturbance is held over a step
 /// (a zero-order-hold input, still anywhere in `τ_ME`; the state-dependent
-/// kinds are decided from the state at the step's start).
+/// kinds are decided from the state at the step's start). The plant, the
+/// drive and the disturbance are the library's (`reachguard::sim`), the ones
+/// the simulator runs; `sample_time = 0` evaluates the law at every RK4 stage
+/// (the paper's continuous idealisation), which only these tests need.
 pub fn simulate(run: &Run<'_>, rng: &mut Rng, mut observe: impl FnMut(&Sample)) {
     let model = run.model;
     let n = model.dof();
     let ctl = &model.controller;
-    let tau_me = ctl.model_error.clone();
     let ts = ctl.sample_time;
-    let mut dist = DisturbanceState::new(run.disturbance, &tau_me, rng);
-    let mut data = Data::<f64>::new(model);
+    let shared = Arc::new(model.clone());
+    let sensor = Sensor::new(run.noise, vec![0.0; n], ctl.measurement_error.clone())
+        .expect("a sensor inside the measurement error");
+    let mut drive = Drive::new(shared.clone(), sensor, run.desired.clone(), 0.0);
+    drive.set_integral(&run.integral0);
+    let mut plant = Plant::new(shared, run.q0, run.qd0);
+    let mut dist = DisturbanceSource::new(run.disturbance, &ctl.model_error, rng);
     let mut ddata = Data::<f64>::new(model);
-    let (mut q, mut qd) = (run.q0.to_vec(), run.qd0.to_vec());
     let mut z = run.integral0.clone();
-    // the drive's law at the measured state, with the sample's desired state
-    let law = |data: &mut Data<f64>,
-               rng: &mut Rng,
-               t: f64,
-               old: bool,
-               q: &[f64],
-               qd: &[f64],
-               z: &[f64],
-               tau: &mut [f64],
-               err: &mut [f64]| {
-        let s = desired_at(run.desired, t, old);
-        let mut qm = q.to_vec();
-        let mut qdm = qd.to_vec();
-        for j in 0..n {
-            let (eq, ev) = (ctl.measurement_error.q[j], ctl.measurement_error.qd[j]);
-            let (a, b) = match run.noise {
-                Noise::None => (0.0, 0.0),
-                Noise::Uniform => (rng.uniform(-eq, eq), rng.uniform(-ev, ev)),
-                Noise::Corners => (
-                    if rng.unit() < 0.5 { eq } else { -eq },
-                    if rng.unit() < 0.5 { ev } else { -ev },
-                ),
-                // read the error smaller: q̃ − q towards q_des − q
-                Noise::Adversarial => {
-                    let e = s.q[j] - q[j];
-                    let ed = s.qd[j] - qd[j];
-                    (eq * e.signum(), ev * ed.signum())
-                }
-            };
-            qm[j] += a;
-            qdm[j] += b;
-        }
-        let mut nu = vec![0.0; n];
-        for j in 0..n {
-            err[j] = s.q[j] - qm[j];
-            nu[j] =
-                s.qdd[j] + ctl.kp[j] * err[j] + ctl.kv[j] * (s.qd[j] - qdm[j]) + ctl.ki[j] * z[j];
-        }
-        rnea(model, data, &qm, &qdm, &nu, tau);
-    };
-    let accel = |data: &mut Data<f64>, q: &[f64], qd: &[f64], tau: &[f64], d: &[f64]| -> Vec<f64> {
-        let total: Vec<f64> = tau.iter().zip(d).map(|(a, b)| a + b).collect();
-        reachguard::robot::forward_dynamics(model, data, q, qd, &total)
-            .expect("SPD inertia")
-            .as_slice()
-            .to_vec()
-    };
     let mut t = 0.0;
-    let mut tau = vec![0.0; n];
-    let mut err = vec![0.0; n];
     let mut d = vec![0.0; n];
     let mut next_sample = 0.0;
     // the continuous law sees q̈_des jump at joins: RK4 steps must not
@@ -262,22 +82,37 @@ pub fn simulate(run: &Run<'_>, rng: &mut Rng, mut observe: impl FnMut(&Sample)) 
         joins.push(acc);
     }
     let mut next_join = 0;
+    // the torque of the continuous law at time `tt` and state `(q, qd)`, its
+    // measurement drawn per evaluation
+    let continuous = |drive: &mut Drive,
+                      rng: &mut Rng,
+                      z: &[f64],
+                      tt: f64,
+                      old: bool,
+                      q: &[f64],
+                      qd: &[f64],
+                      tau: &mut [f64]| {
+        let s = desired_at(run.desired, tt, old);
+        let (mut qm, mut qdm) = (vec![0.0; n], vec![0.0; n]);
+        drive.sensor().measure(q, qd, &s, rng, &mut qm, &mut qdm);
+        drive.law(&s, &qm, &qdm, z, tau);
+    };
+    let mut tau_now = vec![0.0; n];
     loop {
         if ts > 0.0 && t >= next_sample - 1e-12 {
-            law(&mut data, rng, t, false, &q, &qd, &z, &mut tau, &mut err);
-            // rectangle rule on the measured error
-            for j in 0..n {
-                z[j] += ts * err[j];
-            }
+            let (q, qd) = (plant.q.clone(), plant.qd.clone());
+            drive.sample(t, &q, &qd, rng);
+            tau_now.copy_from_slice(drive.torque());
             next_sample += ts;
         } else if ts == 0.0 {
-            law(&mut data, rng, t, false, &q, &qd, &z, &mut tau, &mut err);
+            let (q, qd) = (plant.q.clone(), plant.qd.clone());
+            continuous(&mut drive, rng, &z, t, false, &q, &qd, &mut tau_now);
         }
         observe(&Sample {
             t,
-            q: q.clone(),
-            qd: qd.clone(),
-            tau: tau.clone(),
+            q: plant.q.clone(),
+            qd: plant.qd.clone(),
+            tau: tau_now.clone(),
         });
         if t >= run.t_end - 1e-12 {
             break;
@@ -295,61 +130,35 @@ pub fn simulate(run: &Run<'_>, rng: &mut Rng, mut observe: impl FnMut(&Sample)) 
         }
         t_next = t_next.min(run.t_end);
         let step = t_next - t;
-        dist.advance(t, &tau_me, rng);
+        dist.advance(t, rng);
         let s = desired_at(run.desired, t, false);
-        let ed: Vec<f64> = (0..n).map(|j| s.qd[j] - qd[j]).collect();
+        let ed: Vec<f64> = (0..n).map(|j| s.qd[j] - plant.qd[j]).collect();
+        let q_now = plant.q.clone();
         let hinv = || {
-            inertia_matrix(model, &mut ddata, &q)
+            inertia_matrix(model, &mut ddata, &q_now)
                 .try_inverse()
                 .expect("SPD inertia")
         };
-        dist.value(t, hinv, &ed, &tau_me, &mut d);
-        let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-            a.iter().zip(b).map(|(x, y)| x + s * y).collect()
-        };
+        dist.value(t, hinv, &ed, &mut d);
         if ts > 0.0 {
             // the torque is held: only the state moves
-            let a1 = accel(&mut data, &q, &qd, &tau, &d);
-            let (q1, v1) = (add(&q, &qd, step / 2.0), add(&qd, &a1, step / 2.0));
-            let a2 = accel(&mut data, &q1, &v1, &tau, &d);
-            let (q2, v2) = (add(&q, &v1, step / 2.0), add(&qd, &a2, step / 2.0));
-            let a3 = accel(&mut data, &q2, &v2, &tau, &d);
-            let (q3, v3) = (add(&q, &v2, step), add(&qd, &a3, step));
-            let a4 = accel(&mut data, &q3, &v3, &tau, &d);
-            for j in 0..n {
-                q[j] += step / 6.0 * (qd[j] + 2.0 * v1[j] + 2.0 * v2[j] + v3[j]);
-                qd[j] += step / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
-            }
+            let applied: Vec<f64> = tau_now.iter().zip(&d).map(|(a, b)| a + b).collect();
+            plant.step_held(step, &applied).expect("SPD inertia");
         } else {
-            // the law at every stage (its noise drawn per stage)
-            // the stages belong to the step's own piece: at a join that ends the
-            // step the last stage takes the old piece
-            let stage = |data: &mut Data<f64>,
-                         rng: &mut Rng,
-                         ts_: f64,
-                         old: bool,
-                         q: &[f64],
-                         qd: &[f64]| {
-                let mut tq = vec![0.0; n];
-                let mut e = vec![0.0; n];
-                law(data, rng, ts_, old, q, qd, &z, &mut tq, &mut e);
-                accel(data, q, qd, &tq, &d)
-            };
-            let a1 = stage(&mut data, rng, t, false, &q, &qd);
-            let (q1, v1) = (add(&q, &qd, step / 2.0), add(&qd, &a1, step / 2.0));
-            let a2 = stage(&mut data, rng, t + step / 2.0, false, &q1, &v1);
-            let (q2, v2) = (add(&q, &v1, step / 2.0), add(&qd, &a2, step / 2.0));
-            let a3 = stage(&mut data, rng, t + step / 2.0, false, &q2, &v2);
-            let (q3, v3) = (add(&q, &v2, step), add(&qd, &a3, step));
-            let a4 = stage(&mut data, rng, t_next, true, &q3, &v3);
-            for j in 0..n {
-                q[j] += step / 6.0 * (qd[j] + 2.0 * v1[j] + 2.0 * v2[j] + v3[j]);
-                qd[j] += step / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
-            }
+            // the law at every stage (its noise drawn per stage); the stages
+            // belong to the step's own piece: at a join that ends the step
+            // the last stage takes the old piece
+            plant
+                .step_with(step, |off, q, qd, out| {
+                    continuous(&mut drive, rng, &z, t + off, off == step, q, qd, out);
+                    for (o, dj) in out.iter_mut().zip(&d) {
+                        *o += dj;
+                    }
+                })
+                .expect("SPD inertia");
             // the continuous integral of the error (Euler is enough here)
-            let s = desired_at(run.desired, t, false);
-            for j in 0..n {
-                z[j] += step * (s.q[j] - q[j]);
+            for ((zj, want), got) in z.iter_mut().zip(&s.q).zip(&plant.q) {
+                *zj += step * (want - got);
             }
         }
         t = t_next;

@@ -1,0 +1,432 @@
+//! Table I of the paper, reproduced: every run of the scenario over the same
+//! 16 trajectories and people, aggregated as the paper reports it (average
+//! increase in trajectory duration over the trajectories every run
+//! completed, mean and standard deviation of the computation time per major
+//! step, trajectories completed) and with what the paper did not measure
+//! (contacts with the true person while moving, least true clearance, stops
+//! by cause, share of cycles where only the stop was safe), as Markdown and
+//! JSON.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use serde::Serialize;
+
+use crate::cell::TrajectoryReport;
+use crate::link::LinkStats;
+use crate::scenario::{CandidateKind, Order, PaperColumn, RunSettings};
+
+/// One run's trajectories and their summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunReport {
+    /// Run name.
+    pub name: String,
+    /// Its description.
+    pub description: String,
+    /// Major cycle, s.
+    pub cycle: f64,
+    /// Candidate names in preference order.
+    pub candidates: Vec<String>,
+    /// `parallel` or `sequential`.
+    pub order: Order,
+    /// The paper's numbers, if any.
+    pub paper: Option<PaperColumn>,
+    /// Per trajectory.
+    pub trajectories: Vec<TrajectoryReport>,
+    /// What happened on the verify stream.
+    pub link: LinkStats,
+    /// The summary.
+    pub summary: Summary,
+}
+
+/// The numbers of one column.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Summary {
+    /// Trajectories completed.
+    pub completed: usize,
+    /// Trajectories attempted.
+    pub attempted: usize,
+    /// Average duration increase over the trajectories every run completed, %.
+    pub duration_increase_common_pct: Option<f64>,
+    /// Average duration increase over this run's completed trajectories, %.
+    pub duration_increase_pct: Option<f64>,
+    /// … over the completed trajectories nobody crossed the curtain in, %
+    /// (what the verification itself costs).
+    pub duration_increase_uncrossed_pct: Option<f64>,
+    /// … over the completed trajectories with a crossing, %: the robot
+    /// stops while someone is inside and waits for the reset.
+    pub duration_increase_crossed_pct: Option<f64>,
+    /// Mean service time per major step, ms.
+    pub service_mean_ms: f64,
+    /// Its standard deviation, ms.
+    pub service_std_ms: f64,
+    /// 99th percentile of the service time per major step, ms.
+    pub service_p99_ms: f64,
+    /// Mean round trip per major step, ms.
+    pub round_trip_mean_ms: f64,
+    /// Its standard deviation, ms.
+    pub round_trip_std_ms: f64,
+    /// 99th percentile of the round trip, ms.
+    pub round_trip_p99_ms: f64,
+    /// Major cycles.
+    pub cycles: usize,
+    /// Contacts with the true person while the robot moved.
+    pub contacts_moving: usize,
+    /// Least true distance to the person while moving, m.
+    pub min_clearance_moving: f64,
+    /// Stops from motion by cause.
+    pub stops: BTreeMap<String, usize>,
+    /// Unsafe verdicts by candidate and reason.
+    pub refused: BTreeMap<String, usize>,
+    /// Share of cycles where only the stop was safe, %.
+    pub stop_only_pct: f64,
+    /// Cycles where nothing was verified in time.
+    pub kept: usize,
+    /// Late answers.
+    pub late: usize,
+    /// Errors by code.
+    pub errors: BTreeMap<String, usize>,
+    /// Limit violations of the true robot (joint, speed), plant steps.
+    pub limit_violations: usize,
+    /// Largest demanded torque over its limit.
+    pub max_torque_share: f64,
+}
+
+/// The candidate names of a run, as the report prints them.
+pub fn candidate_names(run: &RunSettings) -> Vec<String> {
+    run.candidates
+        .iter()
+        .map(|c| match c {
+            CandidateKind::Follow => "follow".to_string(),
+            CandidateKind::Restore => "restore".to_string(),
+            CandidateKind::Reduce { factor } => format!("reduce {factor}"),
+            CandidateKind::Stop => "stop".to_string(),
+        })
+        .collect()
+}
+
+fn mean_std(xs: &[f64]) -> (f64, f64) {
+    if xs.is_empty() {
+        return (0.0, 0.0);
+    }
+    let m = xs.iter().sum::<f64>() / xs.len() as f64;
+    let v = xs.iter().map(|x| (x - m) * (x - m)).sum::<f64>()
+        / xs.len().max(2).saturating_sub(1) as f64;
+    (m, v.sqrt())
+}
+
+fn p99(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[((v.len() as f64 * 0.99).ceil() as usize).clamp(1, v.len()) - 1]
+}
+
+/// Summarises the runs; `common` averages the duration increase over the
+/// trajectories every run completed (the paper's definition).
+pub fn summarise(runs: &mut [RunReport]) {
+    let common: BTreeSet<String> = runs
+        .iter()
+        .map(|r| {
+            r.trajectories
+                .iter()
+                .filter(|t| t.duration.is_some())
+                .map(|t| t.name.clone())
+                .collect::<BTreeSet<String>>()
+        })
+        .reduce(|a, b| a.intersection(&b).cloned().collect())
+        .unwrap_or_default();
+    for r in runs.iter_mut() {
+        let inc = |t: &TrajectoryReport| t.duration.map(|d| 100.0 * (d - t.nominal) / t.nominal);
+        let all: Vec<f64> = r.trajectories.iter().filter_map(inc).collect();
+        let com: Vec<f64> = r
+            .trajectories
+            .iter()
+            .filter(|t| common.contains(&t.name))
+            .filter_map(inc)
+            .collect();
+        let split = |crossed: bool| -> Option<f64> {
+            let v: Vec<f64> = r
+                .trajectories
+                .iter()
+                .filter(|t| (t.interruptions > 0) == crossed)
+                .filter_map(inc)
+                .collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let service: Vec<f64> = r
+            .trajectories
+            .iter()
+            .flat_map(|t| t.service_us.iter().map(|&u| u as f64 / 1000.0))
+            .collect();
+        let rtt: Vec<f64> = r
+            .trajectories
+            .iter()
+            .flat_map(|t| t.round_trip_us.iter().map(|&u| u as f64 / 1000.0))
+            .collect();
+        let (sm, ss) = mean_std(&service);
+        let (rm, rs) = mean_std(&rtt);
+        let mut s = Summary {
+            completed: all.len(),
+            attempted: r.trajectories.len(),
+            duration_increase_common_pct: (!com.is_empty())
+                .then(|| com.iter().sum::<f64>() / com.len() as f64),
+            duration_increase_pct: (!all.is_empty())
+                .then(|| all.iter().sum::<f64>() / all.len() as f64),
+            duration_increase_uncrossed_pct: split(false),
+            duration_increase_crossed_pct: split(true),
+            service_mean_ms: sm,
+            service_std_ms: ss,
+            service_p99_ms: p99(&service),
+            round_trip_mean_ms: rm,
+            round_trip_std_ms: rs,
+            round_trip_p99_ms: p99(&rtt),
+            min_clearance_moving: f64::INFINITY,
+            ..Default::default()
+        };
+        let mut stop_only = 0;
+        for t in &r.trajectories {
+            s.cycles += t.cycles;
+            s.contacts_moving += t.contacts_moving;
+            s.min_clearance_moving = s.min_clearance_moving.min(t.min_clearance_moving);
+            for (k, v) in &t.stops {
+                *s.stops.entry(k.clone()).or_default() += v;
+            }
+            for (k, v) in &t.refused {
+                *s.refused.entry(k.clone()).or_default() += v;
+            }
+            for (k, v) in &t.errors {
+                *s.errors.entry(k.clone()).or_default() += v;
+            }
+            stop_only += t.stop_only;
+            s.kept += t.kept;
+            s.late += t.late;
+            s.limit_violations += t.joint_limit_violations + t.velocity_limit_violations;
+            s.max_torque_share = s.max_torque_share.max(t.max_torque_share);
+        }
+        s.stop_only_pct = 100.0 * stop_only as f64 / s.cycles.max(1) as f64;
+        r.summary = s;
+    }
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map_or("—".into(), |v| format!("{v:.1} %"))
+}
+
+/// The Markdown table: the paper's numbers beside ours.
+pub fn markdown(runs: &[RunReport], machine: &str) -> String {
+    let mut out = String::new();
+    out.push_str("| | ");
+    out.push_str(
+        &runs
+            .iter()
+            .map(|r| r.name.clone())
+            .collect::<Vec<_>>()
+            .join(" | "),
+    );
+    out.push_str(" |\n|---|");
+    out.push_str(&"---|".repeat(runs.len()));
+    out.push('\n');
+    let row = |out: &mut String, label: &str, f: &dyn Fn(&RunReport) -> String| {
+        out.push_str(&format!("| {label} | "));
+        out.push_str(&runs.iter().map(f).collect::<Vec<_>>().join(" | "));
+        out.push_str(" |\n");
+    };
+    row(&mut out, "major cycle", &|r| {
+        format!("{} ms", (r.cycle * 1000.0).round())
+    });
+    row(&mut out, "candidates", &|r| {
+        format!(
+            "{} ({})",
+            r.candidates.len(),
+            match r.order {
+                Order::Parallel => "parallel",
+                Order::Sequential => "sequential",
+            }
+        )
+    });
+    row(&mut out, "**paper**: duration increase", &|r| {
+        r.paper.map_or("—".into(), |p| {
+            format!("{:.1} %", p.duration_increase_pct)
+        })
+    });
+    row(
+        &mut out,
+        "**ours**: duration increase (trajectories all runs completed)",
+        &|r| pct(r.summary.duration_increase_common_pct),
+    );
+    row(
+        &mut out,
+        "ours: duration increase (this run's completed)",
+        &|r| pct(r.summary.duration_increase_pct),
+    );
+    row(
+        &mut out,
+        "ours: … where nobody crossed the curtain",
+        &|r| pct(r.summary.duration_increase_uncrossed_pct),
+    );
+    row(
+        &mut out,
+        "ours: … where someone crossed it (stop, wait for the reset)",
+        &|r| pct(r.summary.duration_increase_crossed_pct),
+    );
+    row(
+        &mut out,
+        "**paper**: computation per major step, mean ± sd",
+        &|r| {
+            r.paper.map_or("—".into(), |p| {
+                format!("{:.0} ± {:.0} ms", p.mean_ms, p.std_ms)
+            })
+        },
+    );
+    row(
+        &mut out,
+        "**ours**: service time per major step, mean ± sd",
+        &|r| {
+            format!(
+                "{:.3} ± {:.3} ms",
+                r.summary.service_mean_ms, r.summary.service_std_ms
+            )
+        },
+    );
+    row(
+        &mut out,
+        "ours: round trip per major step, mean ± sd (p99)",
+        &|r| {
+            format!(
+                "{:.3} ± {:.3} ms ({:.2})",
+                r.summary.round_trip_mean_ms,
+                r.summary.round_trip_std_ms,
+                r.summary.round_trip_p99_ms
+            )
+        },
+    );
+    row(&mut out, "**paper**: completed", &|r| {
+        r.paper
+            .map_or("—".into(), |p| format!("{} / 16", p.completed))
+    });
+    row(&mut out, "**ours**: completed", &|r| {
+        format!("{} / {}", r.summary.completed, r.summary.attempted)
+    });
+    row(&mut out, "contacts with the person while moving", &|r| {
+        r.summary.contacts_moving.to_string()
+    });
+    row(&mut out, "least true clearance while moving", &|r| {
+        if r.summary.min_clearance_moving.is_finite() {
+            format!("{:.3} m", r.summary.min_clearance_moving)
+        } else {
+            "—".into()
+        }
+    });
+    row(&mut out, "stops by cause", &|r| {
+        if r.summary.stops.is_empty() {
+            "none".into()
+        } else {
+            r.summary
+                .stops
+                .iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    });
+    row(&mut out, "cycles where only the stop was safe", &|r| {
+        format!("{:.1} %", r.summary.stop_only_pct)
+    });
+    row(
+        &mut out,
+        "cycles without a verified answer (late / error)",
+        &|r| {
+            format!(
+                "{} ({} late, {} error)",
+                r.summary.kept,
+                r.summary.late,
+                r.summary.errors.values().sum::<usize>()
+            )
+        },
+    );
+    row(
+        &mut out,
+        "verify streams opened (abandoned after a late answer)",
+        &|r| format!("{} ({})", r.link.streams_opened, r.link.abandoned),
+    );
+    row(
+        &mut out,
+        "true limit violations; peak torque / limit",
+        &|r| {
+            format!(
+                "{}; {:.2}",
+                r.summary.limit_violations, r.summary.max_torque_share
+            )
+        },
+    );
+    out.push_str(&format!("\n{machine}\n"));
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn traj(name: &str, nominal: f64, duration: Option<f64>, service: &[u64]) -> TrajectoryReport {
+        TrajectoryReport {
+            name: name.into(),
+            nominal,
+            duration,
+            cycles: service.len(),
+            service_us: service.to_vec(),
+            round_trip_us: service.iter().map(|s| s + 100).collect(),
+            min_clearance_moving: 0.5,
+            ..Default::default()
+        }
+    }
+
+    fn run(name: &str, trajectories: Vec<TrajectoryReport>) -> RunReport {
+        RunReport {
+            name: name.into(),
+            description: String::new(),
+            cycle: 0.1,
+            candidates: vec!["follow".into(), "stop".into()],
+            order: Order::Parallel,
+            paper: None,
+            trajectories,
+            link: LinkStats::default(),
+            summary: Summary::default(),
+        }
+    }
+
+    #[test]
+    fn the_common_average_uses_only_trajectories_every_run_completed() {
+        let mut runs = vec![
+            run(
+                "A",
+                vec![
+                    traj("t1", 2.0, Some(3.0), &[1000, 3000]),
+                    traj("t2", 1.0, None, &[2000]),
+                ],
+            ),
+            run(
+                "B",
+                vec![
+                    traj("t1", 2.0, Some(2.2), &[500]),
+                    traj("t2", 1.0, Some(1.5), &[500]),
+                ],
+            ),
+        ];
+        summarise(&mut runs);
+        let a = &runs[0].summary;
+        let b = &runs[1].summary;
+        assert_eq!((a.completed, a.attempted), (1, 2));
+        assert!((a.duration_increase_common_pct.unwrap() - 50.0).abs() < 1e-9);
+        assert!((b.duration_increase_common_pct.unwrap() - 10.0).abs() < 1e-9);
+        assert!((b.duration_increase_pct.unwrap() - 30.0).abs() < 1e-9);
+        assert!((a.service_mean_ms - 2.0).abs() < 1e-12);
+        assert!((a.service_std_ms - 1.0).abs() < 1e-12);
+        let md = markdown(&runs, "machine");
+        assert!(
+            md.contains("| **ours**: completed | 1 / 2 | 2 / 2 |"),
+            "{md}"
+        );
+    }
+}

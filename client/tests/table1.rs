@@ -1,0 +1,212 @@
+//! A shortened Table I through the real service (started in-process on
+//! 127.0.0.1:0, its cell table built in a temporary directory): the
+//! simulator's closed loop must finish every trajectory without touching the
+//! person while the robot moves, and a person who crosses the curtain must
+//! really stop the robot.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use reachguard::robot::RobotModel;
+use reachguard_sim::cell::{CellSetup, TrajectoryReport, TrajectorySpec, drive_trajectory};
+use reachguard_sim::link::Link;
+use reachguard_sim::scenario::Scenario;
+use reachguard_sim::service::{serve, wait_ready};
+
+fn spec(s: &Scenario, pair: &str, reverse: bool) -> TrajectorySpec {
+    let (i, p) = s
+        .pair
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.name == pair)
+        .expect("the pair is in the built-in scenario");
+    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<f64>>();
+    let (a, b) = (rad(&p.a_deg), rad(&p.b_deg));
+    let (start, goal) = if reverse { (b, a) } else { (a, b) };
+    TrajectorySpec {
+        name: format!("{pair} {}", if reverse { "b→a" } else { "a→b" }),
+        start,
+        goal,
+        duration: p.duration,
+        script: s.script(&p.scripts[usize::from(reverse)]).unwrap().clone(),
+        seed: s.seed + 2 * i as u64 + u64::from(reverse),
+    }
+}
+
+#[test]
+fn a_short_table_one_completes_without_contact_and_a_crossing_person_stops_the_robot() {
+    let dir = std::env::temp_dir().join(format!("reachguard-sim-table1-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let table = dir.join("puma560.rgcells");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let service = rt
+        .block_on(serve(&[format!("table.path={}", table.display())]))
+        .expect("the service starts");
+    let info = rt
+        .block_on(wait_ready(service.addr, Duration::from_secs(600)))
+        .expect("the service gets ready");
+    let scenario = Scenario::paper();
+    let model = Arc::new(RobotModel::puma560());
+    // nobody near; someone who walks in up to the robot; someone who reaches
+    // through the curtain
+    let specs = [
+        spec(&scenario, "back-pick", false),
+        spec(&scenario, "back-pick", true),
+        spec(&scenario, "back-reach", false),
+    ];
+    assert_eq!(
+        specs
+            .iter()
+            .map(|s| s.script.name.as_str())
+            .collect::<Vec<_>>(),
+        ["nobody", "enter", "reach"]
+    );
+    for run_name in ["A", "D"] {
+        let run = scenario.run_named(run_name).unwrap();
+        let setup = CellSetup {
+            scenario: &scenario,
+            run,
+            model: model.clone(),
+            stationary_speed: info.verifier.as_ref().unwrap().stationary_speed,
+            patience_factor: 4.0,
+            patience_s: 10.0,
+            trace: true,
+        };
+        let mut link = Link::new(rt.handle().clone(), &service.addr.to_string()).unwrap();
+        let reports: Vec<TrajectoryReport> = specs
+            .iter()
+            .map(|s| drive_trajectory(&setup, s, &mut link).expect("the loop runs"))
+            .collect();
+        for r in &reports {
+            let what = format!("run {run_name}, {}", r.name);
+            assert_eq!(
+                r.contacts_moving, 0,
+                "{what}: touched the person while moving"
+            );
+            assert!(r.duration.is_some(), "{what}: not completed: {r:?}");
+            assert!(r.errors.is_empty(), "{what}: errors {:?}", r.errors);
+            assert_eq!(
+                r.joint_limit_violations + r.velocity_limit_violations,
+                0,
+                "{what}: the true robot left its limits"
+            );
+            assert!(
+                r.max_torque_share <= 1.0,
+                "{what}: demanded torque beyond the limit"
+            );
+            assert!(r.min_clearance_moving > 0.0, "{what}");
+        }
+        let (nobody, enter, reach) = (&reports[0], &reports[1], &reports[2]);
+        // nobody near: at most two major cycles lost (the first, still one
+        // and rounding), no stop
+        let lost = nobody.duration.unwrap() - nobody.nominal;
+        assert!(
+            lost <= 2.0 * run.cycle + 1e-9,
+            "run {run_name}: nobody near, yet {lost} s lost"
+        );
+        assert!(
+            nobody.stops.is_empty(),
+            "run {run_name}: {:?}",
+            nobody.stops
+        );
+        for r in [enter, reach] {
+            let what = format!("run {run_name}, {}", r.name);
+            assert!(
+                r.interruptions >= 1 && r.resets >= 1,
+                "{what}: the curtain saw nothing"
+            );
+            // the person crossed: the robot braked and waited, stationary,
+            // until the zone was confirmed empty again
+            assert!(!r.stops.is_empty(), "{what}: never stopped");
+            let waited = r
+                .cycle_trace
+                .iter()
+                .filter(|c| c.chosen == "keep" || c.chosen == "stop")
+                .count();
+            assert!(waited >= 5, "{what}: waited {waited} cycles only");
+            assert!(
+                r.duration.unwrap() > r.nominal + 1.0,
+                "{what}: {} s for a {} s master despite the crossing",
+                r.duration.unwrap(),
+                r.nominal
+            );
+            // while the curtain was latched every safe verdict had a
+            // non-negative clearance, and the robot never moved towards the
+            // person with less than the capsules' margin
+            assert!(
+                r.cycle_trace
+                    .iter()
+                    .all(|c| c.clearance.is_none_or(|x| x >= 0.0))
+            );
+        }
+        // the person who walked in came within 0.3 m of the robot's body:
+        // the robot was stationary by then
+        let closest = enter
+            .sample_trace
+            .iter()
+            .map(|s| s.distance)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            closest < 0.3,
+            "run {run_name}: the person stayed {closest} m away"
+        );
+        assert!(enter.min_clearance_moving > closest, "run {run_name}");
+    }
+    drop(service);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The binary end to end: `table1 --serve` on two trajectories of one run,
+/// Markdown on stdout and the JSON report.
+#[test]
+fn the_table1_command_writes_its_report() {
+    let dir = std::env::temp_dir().join(format!("reachguard-sim-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("t1.json");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
+        .args([
+            "table1",
+            "--serve",
+            "--runs",
+            "C",
+            "--trajectories",
+            "2",
+            "--json",
+        ])
+        .arg(&json)
+        .arg("--set")
+        .arg(format!("table.path={}", dir.join("t.rgcells").display()))
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("| **ours**: completed | 2 / 2 |"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("| **paper**: completed | 12 / 16 |"),
+        "{stdout}"
+    );
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report[0]["name"], "C");
+    assert_eq!(report[0]["trajectories"].as_array().unwrap().len(), 2);
+    assert_eq!(report[0]["summary"]["contacts_moving"], 0);
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
+        .args(["table1", "--serve", "--runs", "Z"])
+        .arg("--set")
+        .arg(format!("table.path={}", dir.join("t.rgcells").display()))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("--runs: the scenario has no run \"Z\""),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
