@@ -34,6 +34,7 @@ use reachguard::verify::{
 use serde::Serialize;
 
 use crate::curtain::Curtain;
+use crate::faults::FaultHook;
 use crate::geometry::Capsule;
 use crate::link::{Answer, Link};
 use crate::person::{Script, body};
@@ -44,6 +45,10 @@ use crate::scenario::{Order, RunSettings, Scenario};
 
 /// The shortest replanned master, s.
 const REPLAN_MIN: f64 = 0.3;
+
+/// Major cycles without an answer after which a robot at rest is braked and
+/// its drive powered off (a category 1 stop).
+pub const WATCHDOG_CYCLES: usize = 3;
 
 /// One trajectory to drive.
 #[derive(Clone, Debug)]
@@ -60,6 +65,34 @@ pub struct TrajectorySpec {
     pub script: Script,
     /// Seed of the disturbance and noise.
     pub seed: u64,
+}
+
+impl TrajectorySpec {
+    /// The scenario's trajectories: for each pair `a → b`, then `b → a`, with
+    /// the pair's two person scripts; named `"{pair} a→b"` / `"{pair} b→a"`,
+    /// seeded from the scenario's seed (the same in every run).
+    pub fn all(s: &Scenario) -> Vec<TrajectorySpec> {
+        let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<f64>>();
+        let mut out = Vec::new();
+        for (i, p) in s.pair.iter().enumerate() {
+            let (a, b) = (rad(&p.a_deg), rad(&p.b_deg));
+            for (dir, (from, to, label)) in [(a.clone(), b.clone(), "a→b"), (b, a, "b→a")]
+                .into_iter()
+                .enumerate()
+            {
+                let script = s.script(&p.scripts[dir]).expect("validated").clone();
+                out.push(TrajectorySpec {
+                    name: format!("{} {label}", p.name),
+                    start: from,
+                    goal: to,
+                    duration: p.duration,
+                    script,
+                    seed: s.seed.wrapping_add((2 * i + dir) as u64),
+                });
+            }
+        }
+        out
+    }
 }
 
 /// What the loop may use and must respect.
@@ -171,6 +204,12 @@ pub struct TrajectoryReport {
     pub resets: usize,
     /// Master replans after stops.
     pub replans: usize,
+    /// Faults injected, by kind.
+    pub faults: BTreeMap<String, usize>,
+    /// Category 1 stops (watchdog: no answers, robot at rest, power off).
+    pub cat1_stops: usize,
+    /// Time spent with the brakes engaged, s.
+    pub braked_s: f64,
     /// Per cycle (with `trace`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub cycle_trace: Vec<CycleRecord>,
@@ -359,6 +398,7 @@ pub fn drive_trajectory(
     setup: &CellSetup<'_>,
     spec: &TrajectorySpec,
     link: &mut Link,
+    faults: &mut dyn FaultHook,
 ) -> Result<TrajectoryReport, CellError> {
     let model = &setup.model;
     let scenario = setup.scenario;
@@ -430,6 +470,8 @@ pub fn drive_trajectory(
     let limit = spec.duration * setup.patience_factor + setup.patience_s + spec.script.end();
     let integral_law = ctl.law == reachguard::robot::ControlLaw::Pid;
     let mut in_contact = false;
+    let mut unanswered = 0usize;
+    let mut brakes = false;
     let mut tau_applied = vec![0.0; n];
     let mut d = vec![0.0; n];
     let budget = Duration::from_secs_f64(run.cycle);
@@ -507,6 +549,9 @@ pub fn drive_trajectory(
         let t_k = (k * per_cycle) as f64 * ts;
         if t_k > limit {
             break;
+        }
+        for e in faults.before_cycle(t_k, run.cycle, link) {
+            *report.faults.entry(e.to_string()).or_default() += 1;
         }
         // 1. the committed motion, handed to the drive as sent
         let (committed, rest) = split(&verified, t_k - verified_start, run.cycle)?;
@@ -600,6 +645,24 @@ pub fn drive_trajectory(
         if decision.late {
             report.late += 1;
         }
+        // the watchdog: a cell whose safety layer stops answering lets the
+        // robot finish its verified stop, then removes drive power with the
+        // brakes engaged (a category 1 stop); power returns with the answers
+        let asked = !proposals.is_empty();
+        if asked && (decision.late || decision.error.is_some()) {
+            unanswered += 1;
+        } else if asked {
+            unanswered = 0;
+            brakes = false;
+        }
+        if !brakes
+            && unanswered >= WATCHDOG_CYCLES
+            && at_rest(&end)
+            && plant.qd.iter().all(|v| v.abs() <= setup.stationary_speed)
+        {
+            brakes = true;
+            report.cat1_stops += 1;
+        }
         for (name, reason) in &decision.refused {
             *report
                 .refused
@@ -669,7 +732,13 @@ pub fn drive_trajectory(
                 for j in 0..n {
                     tau_applied[j] = tau[j] + d[j];
                 }
-                plant.step_held(h, &tau_applied)?;
+                if brakes {
+                    // power off, brakes holding: the arm does not move
+                    plant.qd.iter_mut().for_each(|v| *v = 0.0);
+                    report.braked_s += h;
+                } else {
+                    plant.step_held(h, &tau_applied)?;
+                }
                 let (dmin, depth) = observe(
                     t + h,
                     &plant,

@@ -8,6 +8,7 @@
 //! * [`planner`] — master trajectories and the candidates of a major cycle;
 //! * [`link`] — one long-lived `VerifyStream`;
 //! * [`cell`] — the closed loop of one trajectory and its monitor;
+//!   [`faults`] — the service killed, restarted, slowed, the stream dropped;
 //! * [`scenario`] — the scenario files; [`table1`] — the paper's Table I,
 //!   ours beside it; [`plot`] — SVG plots of a run; [`service`] — an
 //!   in-process service for `--serve`.
@@ -15,6 +16,7 @@
 
 pub mod cell;
 pub mod curtain;
+pub mod faults;
 pub mod geometry;
 pub mod link;
 pub mod person;

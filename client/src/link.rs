@@ -73,6 +73,8 @@ pub struct Link {
     endpoint: Endpoint,
     stream: Option<Stream>,
     recorder: Option<Box<dyn std::io::Write + Send>>,
+    delay: Option<Duration>,
+    offline: bool,
     /// What happened so far.
     pub stats: LinkStats,
 }
@@ -90,6 +92,8 @@ impl Link {
             endpoint,
             stream: None,
             recorder: None,
+            delay: None,
+            offline: false,
             stats: LinkStats::default(),
         })
     }
@@ -127,10 +131,17 @@ impl Link {
     }
 
     fn exchange(&mut self, request: &VerifyRequest, budget: Duration) -> Answer {
+        if self.offline {
+            self.stream = None;
+            return Answer::Down {
+                message: "the service is restarting".into(),
+            };
+        }
         let started = Instant::now();
         let deadline = started + budget;
         let message = pb::VerifyRequest::from(request);
         let handle = self.handle.clone();
+        let delay = self.delay;
         handle.block_on(async {
             if self.stream.is_none() {
                 match tokio::time::timeout_at(deadline.into(), open(self.endpoint.clone())).await {
@@ -189,6 +200,14 @@ impl Link {
                     self.stats.stale_discarded += 1;
                     continue; // the reply to an earlier, late request
                 }
+                if let Some(d) = delay {
+                    // a slow service: the reply is held back by `d`
+                    if started + d > deadline {
+                        tokio::time::sleep_until(deadline.into()).await;
+                        return Answer::Late;
+                    }
+                    tokio::time::sleep_until((started + d).into()).await;
+                }
                 let round_trip = started.elapsed();
                 return match reply.outcome {
                     Some(pb::stream_reply::Outcome::Response(r)) => {
@@ -218,6 +237,18 @@ impl Link {
                 };
             }
         })
+    }
+
+    /// Holds every reply back until `delay` after its request was sent (a
+    /// slow service, for fault runs); past the budget it is late.
+    pub fn set_delay(&mut self, delay: Option<Duration>) {
+        self.delay = delay;
+    }
+
+    /// While `true`, every request is answered "down" at once (a service
+    /// that is restarting, in simulated time; for fault runs).
+    pub fn set_offline(&mut self, offline: bool) {
+        self.offline = offline;
     }
 
     /// Drops the stream (the next request opens a new one).

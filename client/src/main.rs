@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 use reachguard::robot::RobotModel;
 use reachguard_sim::cell::{CellSetup, TrajectoryReport, TrajectorySpec, drive_trajectory};
+use reachguard_sim::faults::{Fault, FaultKind, Injector, parse_faults};
 use reachguard_sim::link::{Answer, Link};
 use reachguard_sim::plot;
 use reachguard_sim::scenario::Scenario;
@@ -61,6 +62,10 @@ struct Target {
     /// service time and verdicts): a recorded request mix.
     #[arg(long)]
     record: Option<String>,
+    /// Faults in every trajectory, seconds after its start:
+    /// `kill@T`, `restart@T` (both need --serve), `slow@T:DURATION`, `drop@T`.
+    #[arg(long)]
+    faults: Option<String>,
 }
 
 #[derive(Args)]
@@ -128,7 +133,8 @@ struct Session {
     model: Arc<RobotModel>,
     addr: SocketAddr,
     stationary_speed: f64,
-    _service: Option<InProcess>,
+    service: Option<InProcess>,
+    faults: Vec<Fault>,
 }
 
 fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> {
@@ -137,6 +143,17 @@ fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> 
         None => Scenario::paper(),
     };
     let model = Arc::new(RobotModel::puma560());
+    let faults = match &t.faults {
+        Some(spec) => parse_faults(spec)?,
+        None => Vec::new(),
+    };
+    if !t.serve
+        && faults
+            .iter()
+            .any(|f| matches!(f.kind, FaultKind::Kill | FaultKind::Restart))
+    {
+        return Err("--faults: kill and restart need the in-process service (--serve)".into());
+    }
     let (service, addr) = if t.serve {
         let s = rt.block_on(serve(&t.set))?;
         let a = s.addr;
@@ -166,31 +183,9 @@ fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> 
         model,
         addr,
         stationary_speed,
-        _service: service,
+        service,
+        faults,
     })
-}
-
-fn specs(s: &Scenario) -> Vec<TrajectorySpec> {
-    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<f64>>();
-    let mut out = Vec::new();
-    for (i, p) in s.pair.iter().enumerate() {
-        let (a, b) = (rad(&p.a_deg), rad(&p.b_deg));
-        for (dir, (from, to, label)) in [(a.clone(), b.clone(), "a→b"), (b, a, "b→a")]
-            .into_iter()
-            .enumerate()
-        {
-            let script = s.script(&p.scripts[dir]).expect("validated").clone();
-            out.push(TrajectorySpec {
-                name: format!("{} {label}", p.name),
-                start: from,
-                goal: to,
-                duration: p.duration,
-                script,
-                seed: s.seed.wrapping_add((2 * i + dir) as u64),
-            });
-        }
-    }
-    out
 }
 
 fn setup<'a>(
@@ -221,8 +216,9 @@ fn machine() -> String {
 }
 
 fn table1(rt: &tokio::runtime::Runtime, a: Table1Args) -> Result<ExitCode, String> {
-    let s = session(rt, &a.target)?;
-    let mut all = specs(&s.scenario);
+    let mut s = session(rt, &a.target)?;
+    let mut service = s.service.take();
+    let mut all = TrajectorySpec::all(&s.scenario);
     if let Some(n) = a.trajectories {
         all.truncate(n);
     }
@@ -247,8 +243,9 @@ fn table1(rt: &tokio::runtime::Runtime, a: Table1Args) -> Result<ExitCode, Strin
         let mut trajectories = Vec::new();
         for (i, spec) in all.iter().enumerate() {
             progress(&run.name, i, all.len(), started);
+            let mut faults = Injector::new(s.faults.clone(), service.as_mut(), rt.handle().clone());
             trajectories.push(
-                drive_trajectory(&cell, spec, &mut link)
+                drive_trajectory(&cell, spec, &mut link, &mut faults)
                     .map_err(|e| format!("{}: {e}", spec.name))?,
             );
         }
@@ -347,12 +344,13 @@ fn progress(run: &str, done: usize, total: usize, started: Instant) {
 }
 
 fn run_one(rt: &tokio::runtime::Runtime, a: RunArgs) -> Result<ExitCode, String> {
-    let s = session(rt, &a.target)?;
+    let mut s = session(rt, &a.target)?;
+    let mut service = s.service.take();
     let run = s
         .scenario
         .run_named(&a.run)
         .ok_or(format!("--run: the scenario has no run {:?}", a.run))?;
-    let all = specs(&s.scenario);
+    let all = TrajectorySpec::all(&s.scenario);
     let spec = match a.trajectory.parse::<usize>() {
         Ok(i) => all.get(i).ok_or(format!(
             "--trajectory: {i} is beyond the {} trajectories",
@@ -365,8 +363,9 @@ fn run_one(rt: &tokio::runtime::Runtime, a: RunArgs) -> Result<ExitCode, String>
     };
     let mut link = Link::new(rt.handle().clone(), &s.addr.to_string())?;
     recorder(&mut link, &a.target)?;
-    let report =
-        drive_trajectory(&setup(&s, run, true), spec, &mut link).map_err(|e| e.to_string())?;
+    let mut faults = Injector::new(s.faults.clone(), service.as_mut(), rt.handle().clone());
+    let report = drive_trajectory(&setup(&s, run, true), spec, &mut link, &mut faults)
+        .map_err(|e| e.to_string())?;
     println!(
         "{}",
         serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?

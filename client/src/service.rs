@@ -16,7 +16,9 @@ use tokio::sync::oneshot;
 pub struct InProcess {
     /// Its address.
     pub addr: SocketAddr,
+    config: ServiceConfig,
     stop: Option<oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<()>>,
 }
 
 impl Drop for InProcess {
@@ -25,6 +27,64 @@ impl Drop for InProcess {
             let _ = s.send(());
         }
     }
+}
+
+impl InProcess {
+    /// Kills the service abruptly (its task aborted: listeners and open
+    /// streams close without a goodbye), as a crash would.
+    pub fn kill(&mut self) {
+        self.stop = None;
+        if let Some(t) = self.task.take() {
+            t.abort();
+        }
+    }
+
+    /// Whether it is running.
+    pub fn running(&self) -> bool {
+        self.task.as_ref().is_some_and(|t| !t.is_finished())
+    }
+
+    /// Starts it again on the same address (after [`InProcess::kill`]); it
+    /// loads its table again and is unavailable until then.
+    pub async fn restart(&mut self) -> Result<(), String> {
+        self.kill();
+        // the old listener is gone once the aborted task has been dropped
+        let mut tries = 0;
+        let listener = loop {
+            match TcpListener::bind(self.addr).await {
+                Ok(l) => break l,
+                Err(e) if tries < 50 => {
+                    tries += 1;
+                    let _ = e;
+                    tokio::time::sleep(Duration::from_millis(20)).await;
+                }
+                Err(e) => return Err(format!("rebind {}: {e}", self.addr)),
+            }
+        };
+        let (stop, task) = spawn(self.config.clone(), listener);
+        self.stop = Some(stop);
+        self.task = Some(task);
+        Ok(())
+    }
+}
+
+fn spawn(
+    config: ServiceConfig,
+    listener: TcpListener,
+) -> (oneshot::Sender<()>, tokio::task::JoinHandle<()>) {
+    let (tx, rx) = oneshot::channel::<()>();
+    let server = Server::new(config);
+    let task = tokio::spawn(async move {
+        if let Err(e) = server
+            .run(listener, None, async {
+                let _ = rx.await;
+            })
+            .await
+        {
+            eprintln!("the in-process service stopped: {e}");
+        }
+    });
+    (tx, task)
 }
 
 /// Starts the real service with the built-in configuration plus
@@ -40,21 +100,12 @@ pub async fn serve(overrides: &[String]) -> Result<InProcess, String> {
         .await
         .map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
     let addr = listener.local_addr().map_err(|e| e.to_string())?;
-    let (tx, rx) = oneshot::channel::<()>();
-    let server = Server::new(config);
-    tokio::spawn(async move {
-        if let Err(e) = server
-            .run(listener, None, async {
-                let _ = rx.await;
-            })
-            .await
-        {
-            eprintln!("the in-process service stopped: {e}");
-        }
-    });
+    let (stop, task) = spawn(config.clone(), listener);
     Ok(InProcess {
         addr,
-        stop: Some(tx),
+        config,
+        stop: Some(stop),
+        task: Some(task),
     })
 }
 

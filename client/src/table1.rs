@@ -89,6 +89,10 @@ pub struct Summary {
     pub limit_violations: usize,
     /// Largest demanded torque over its limit.
     pub max_torque_share: f64,
+    /// Faults injected, by kind.
+    pub faults: BTreeMap<String, usize>,
+    /// Category 1 stops by the watchdog.
+    pub cat1_stops: usize,
 }
 
 /// The candidate names of a run, as the report prints them.
@@ -193,6 +197,10 @@ pub fn summarise(runs: &mut [RunReport]) {
             for (k, v) in &t.stops {
                 *s.stops.entry(k.clone()).or_default() += v;
             }
+            for (k, v) in &t.faults {
+                *s.faults.entry(k.clone()).or_default() += v;
+            }
+            s.cat1_stops += t.cat1_stops;
             for (k, v) in &t.refused {
                 *s.refused.entry(k.clone()).or_default() += v;
             }
@@ -346,6 +354,17 @@ pub fn markdown(runs: &[RunReport], machine: &str) -> String {
             )
         },
     );
+    if runs.iter().any(|r| !r.summary.faults.is_empty()) {
+        row(&mut out, "faults injected; category 1 stops", &|r| {
+            let f: Vec<String> = r
+                .summary
+                .faults
+                .iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect();
+            format!("{}; {}", f.join(", "), r.summary.cat1_stops)
+        });
+    }
     row(
         &mut out,
         "verify streams opened (abandoned after a late answer)",

@@ -9,28 +9,17 @@ use std::time::Duration;
 
 use reachguard::robot::RobotModel;
 use reachguard_sim::cell::{CellSetup, TrajectoryReport, TrajectorySpec, drive_trajectory};
+use reachguard_sim::faults::{Injector, NoFaults, parse_faults};
 use reachguard_sim::link::Link;
 use reachguard_sim::scenario::Scenario;
 use reachguard_sim::service::{serve, wait_ready};
 
 fn spec(s: &Scenario, pair: &str, reverse: bool) -> TrajectorySpec {
-    let (i, p) = s
-        .pair
-        .iter()
-        .enumerate()
-        .find(|(_, p)| p.name == pair)
-        .expect("the pair is in the built-in scenario");
-    let rad = |v: &[f64]| v.iter().map(|d| d.to_radians()).collect::<Vec<f64>>();
-    let (a, b) = (rad(&p.a_deg), rad(&p.b_deg));
-    let (start, goal) = if reverse { (b, a) } else { (a, b) };
-    TrajectorySpec {
-        name: format!("{pair} {}", if reverse { "b→a" } else { "a→b" }),
-        start,
-        goal,
-        duration: p.duration,
-        script: s.script(&p.scripts[usize::from(reverse)]).unwrap().clone(),
-        seed: s.seed + 2 * i as u64 + u64::from(reverse),
-    }
+    let name = format!("{pair} {}", if reverse { "b→a" } else { "a→b" });
+    TrajectorySpec::all(s)
+        .into_iter()
+        .find(|t| t.name == name)
+        .expect("the trajectory is in the built-in scenario")
 }
 
 #[test]
@@ -75,7 +64,7 @@ fn a_short_table_one_completes_without_contact_and_a_crossing_person_stops_the_r
         let mut link = Link::new(rt.handle().clone(), &service.addr.to_string()).unwrap();
         let reports: Vec<TrajectoryReport> = specs
             .iter()
-            .map(|s| drive_trajectory(&setup, s, &mut link).expect("the loop runs"))
+            .map(|s| drive_trajectory(&setup, s, &mut link, &mut NoFaults).expect("the loop runs"))
             .collect();
         for r in &reports {
             let what = format!("run {run_name}, {}", r.name);
@@ -208,5 +197,85 @@ fn the_table1_command_writes_its_report() {
         "{}",
         String::from_utf8_lossy(&bad.stderr)
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The service killed mid-motion and restarted, answers slowed past the
+/// cycle, the stream dropped: the robot finishes its verified stop, is braked
+/// and powered off while nothing answers (category 1), resumes when the
+/// service is back, completes, and never touches the person.
+#[test]
+fn faults_stop_the_robot_on_its_verified_path_and_it_resumes() {
+    let dir = std::env::temp_dir().join(format!("reachguard-sim-faults-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let mut service = rt
+        .block_on(serve(&[format!(
+            "table.path={}",
+            dir.join("t.rgcells").display()
+        )]))
+        .expect("the service starts");
+    let info = rt
+        .block_on(wait_ready(service.addr, Duration::from_secs(600)))
+        .expect("the service gets ready");
+    let scenario = Scenario::paper();
+    let run = scenario.run_named("D").unwrap();
+    let setup = CellSetup {
+        scenario: &scenario,
+        run,
+        model: Arc::new(RobotModel::puma560()),
+        stationary_speed: info.verifier.as_ref().unwrap().stationary_speed,
+        patience_factor: 4.0,
+        patience_s: 10.0,
+        trace: true,
+    };
+    // slowed and dropped first, then killed and restarted: the restart takes
+    // as long in simulated time as the service needs to get ready again
+    let plan = parse_faults("slow@0.4:0.3,drop@1.0,kill@1.6,restart@2.0").unwrap();
+    for spec in [
+        spec(&scenario, "wrist-turn", false),
+        spec(&scenario, "right-swing", true),
+    ] {
+        let mut link = Link::new(rt.handle().clone(), &service.addr.to_string()).unwrap();
+        let mut faults = Injector::new(plan.clone(), Some(&mut service), rt.handle().clone());
+        let r = drive_trajectory(&setup, &spec, &mut link, &mut faults).expect("the loop runs");
+        let what = &r.name;
+        assert_eq!(r.contacts_moving, 0, "{what}");
+        assert!(r.duration.is_some(), "{what}: not completed");
+        for kind in ["kill", "restart", "slow", "drop"] {
+            assert_eq!(r.faults.get(kind), Some(&1), "{what}: {:?}", r.faults);
+        }
+        assert!(
+            r.errors.get("down").is_some_and(|&n| n > 0),
+            "{what}: {:?}",
+            r.errors
+        );
+        assert!(r.late > 0, "{what}: the slowed answers were not late");
+        assert!(
+            r.cat1_stops >= 1 && r.braked_s > 0.0,
+            "{what}: never braked"
+        );
+        assert_eq!(
+            r.joint_limit_violations + r.velocity_limit_violations,
+            0,
+            "{what}"
+        );
+        // nothing answered while the service was dead: the robot stopped on
+        // (or stayed on) the path it had, nothing new was switched to
+        assert!(
+            r.stops.contains_key("down") || r.held.contains_key("down"),
+            "{what}: {:?} {:?}",
+            r.stops,
+            r.held
+        );
+        assert!(
+            r.cycle_trace
+                .iter()
+                .filter(|c| c.t >= 1.6 && c.t < 2.0)
+                .all(|c| c.chosen == "keep" || c.chosen == "brake"),
+            "{what}: something was switched to while the service was dead"
+        );
+    }
+    drop(service);
     let _ = std::fs::remove_dir_all(&dir);
 }
