@@ -99,8 +99,8 @@ impl Link {
     }
 
     /// Records every request answered with verdicts as one JSON line
-    /// `{"compute_us", "round_trip_us", "safe", "request"}` to `out` (the
-    /// request mix of a load test).
+    /// `{"compute_us", "round_trip_us", "safe", "clearance", "request"}` to
+    /// `out` (the request mix of a load test).
     pub fn record_to(&mut self, out: Box<dyn std::io::Write + Send>) {
         self.recorder = Some(out);
     }
@@ -120,6 +120,7 @@ impl Link {
                 "compute_us": response.compute_us,
                 "round_trip_us": round_trip.as_micros() as u64,
                 "safe": response.verdicts.iter().map(|v| v.safe).collect::<Vec<bool>>(),
+                "clearance": response.verdicts.iter().map(|v| v.clearance).collect::<Vec<Option<f64>>>(),
                 "request": request,
             });
             if writeln!(out, "{line}").is_err() {

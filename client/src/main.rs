@@ -165,7 +165,11 @@ fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> 
             .ok_or("give --serve (start the service in-process) or --addr HOST:PORT")?;
         (None, a)
     };
-    let info = rt.block_on(wait_ready(addr, Duration::from_secs(600)))?;
+    // an in-process service may first have to build its cell table; a
+    // running one should answer at once
+    let patience = Duration::from_secs(if t.serve { 600 } else { 30 });
+    eprintln!("waiting for the service at {addr} to be ready (at most {patience:?})");
+    let info = rt.block_on(wait_ready(addr, patience))?;
     let ours = format!("0x{:016x}", model.source_hash);
     if info.robot_hash != ours {
         return Err(format!(
