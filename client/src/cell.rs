@@ -393,108 +393,159 @@ fn split(
     Ok((p.slice(off, off + len)?, p.slice(off + len, total)?))
 }
 
-/// Drives one trajectory to its goal (or until it runs out of patience).
-pub fn drive_trajectory(
-    setup: &CellSetup<'_>,
-    spec: &TrajectorySpec,
-    link: &mut Link,
-    faults: &mut dyn FaultHook,
-) -> Result<TrajectoryReport, CellError> {
-    let model = &setup.model;
-    let scenario = setup.scenario;
-    let run = setup.run;
-    let n = model.dof();
-    let ctl = &model.controller;
-    let ts = ctl.sample_time;
-    let per_cycle = (run.cycle / ts).round() as usize;
-    if per_cycle == 0 || (per_cycle as f64 * ts - run.cycle).abs() > 1e-9 {
-        return Err(CellError::Cycle {
-            run: run.name.clone(),
-            cycle: run.cycle,
-            sample: ts,
-        });
-    }
-    let sub = ((ts / scenario.plant.step).round() as usize).max(1);
-    let h = ts / sub as f64;
+/// The state of one trajectory's closed loop: the physical side (plant,
+/// drive, disturbance, person, curtains), the cell controller's (verified
+/// path, master, path state, watchdog) and the report it fills.
+struct Cell<'s> {
+    setup: &'s CellSetup<'s>,
+    spec: &'s TrajectorySpec,
+    /// Drive samples per major cycle.
+    per_cycle: usize,
+    /// Plant steps per drive sample, and their length (s).
+    sub: usize,
+    h: f64,
+    noise_rng: Rng,
+    dist_rng: Rng,
+    dist: DisturbanceSource,
+    nominal_data: Data<f64>,
+    fk_data: Data<f64>,
+    /// The last verified path and its absolute start (s).
+    verified: Trajectory,
+    verified_start: f64,
+    drive: Drive,
+    plant: Plant,
+    curtains: Vec<Curtain>,
+    /// The first curtain's normal (the person walks along it).
+    normal: [f64; 3],
+    /// The original master's fastest joint: peak speed and acceleration.
+    peaks: (f64, f64),
+    master: Option<Master>,
+    /// Where the committed motion ends on the master (`None`: off it).
+    at: Option<PathState>,
+    speeds: SpeedLimits,
+    in_contact: bool,
+    unanswered: usize,
+    brakes: bool,
+    report: TrajectoryReport,
+}
 
-    let mut rng = Rng::new(spec.seed);
-    let mut noise_rng = rng.fork();
-    let mut dist_rng = rng.fork();
-    let plant_model = if scenario.plant.parametric_error > 0.0 {
-        Arc::new(reachguard::sim::perturbed(
-            model,
-            scenario.plant.parametric_error,
-            &mut rng,
-        ))
-    } else {
-        model.clone()
-    };
-    let sensor = Sensor::new(
-        scenario.plant.noise,
-        vec![scenario.plant.encoder_resolution; n],
-        ctl.measurement_error.clone(),
-    )?;
-    let mut dist =
-        DisturbanceSource::new(scenario.plant.disturbance, &ctl.model_error, &mut dist_rng);
-    let mut nominal_data = Data::<f64>::new(model);
-    let mut fk_data = Data::<f64>::new(model);
+/// One major cycle's plan: the committed motion, the request's inputs and
+/// the proposals.
+struct CyclePlan {
+    committed: Trajectory,
+    end: reachguard::trajectory::JointState,
+    measured: (Vec<f64>, Vec<f64>),
+    integral: Option<Vec<f64>>,
+    human: Human,
+    since: Vec<Option<f64>>,
+    /// Off the path and still braking: nothing is asked.
+    braking: bool,
+    proposals: Vec<Proposal>,
+}
 
-    let mut verified = Trajectory::single(Piece::constant(2.0, &spec.start)?);
-    let mut verified_start = 0.0;
-    let mut drive = Drive::new(model.clone(), sensor, verified.clone(), 0.0);
-    let mut plant = Plant::new(plant_model, &spec.start, &vec![0.0; n]);
-    let mut curtains: Vec<Curtain> = scenario
-        .cell
-        .curtains
-        .iter()
-        .map(|c| {
-            Curtain::new(
-                c.normal,
-                c.offset,
-                scenario.cell.response_time,
-                scenario.cell.reset_after,
-            )
+impl<'s> Cell<'s> {
+    fn new(setup: &'s CellSetup<'s>, spec: &'s TrajectorySpec) -> Result<Self, CellError> {
+        let model = &setup.model;
+        let scenario = setup.scenario;
+        let run = setup.run;
+        let n = model.dof();
+        let ctl = &model.controller;
+        let ts = ctl.sample_time;
+        let per_cycle = (run.cycle / ts).round() as usize;
+        if per_cycle == 0 || (per_cycle as f64 * ts - run.cycle).abs() > 1e-9 {
+            return Err(CellError::Cycle {
+                run: run.name.clone(),
+                cycle: run.cycle,
+                sample: ts,
+            });
+        }
+        let sub = ((ts / scenario.plant.step).round() as usize).max(1);
+        let mut rng = Rng::new(spec.seed);
+        let noise_rng = rng.fork();
+        let mut dist_rng = rng.fork();
+        let plant_model = if scenario.plant.parametric_error > 0.0 {
+            Arc::new(reachguard::sim::perturbed(
+                model,
+                scenario.plant.parametric_error,
+                &mut rng,
+            ))
+        } else {
+            model.clone()
+        };
+        let sensor = Sensor::new(
+            scenario.plant.noise,
+            vec![scenario.plant.encoder_resolution; n],
+            ctl.measurement_error.clone(),
+        )?;
+        let dist =
+            DisturbanceSource::new(scenario.plant.disturbance, &ctl.model_error, &mut dist_rng);
+        let verified = Trajectory::single(Piece::constant(2.0, &spec.start)?);
+        let curtains = scenario
+            .cell
+            .curtains
+            .iter()
+            .map(|c| {
+                Curtain::new(
+                    c.normal,
+                    c.offset,
+                    scenario.cell.response_time,
+                    scenario.cell.reset_after,
+                )
+            })
+            .collect();
+        Ok(Cell {
+            setup,
+            spec,
+            per_cycle,
+            sub,
+            h: ts / sub as f64,
+            noise_rng,
+            dist_rng,
+            dist,
+            nominal_data: Data::new(model),
+            fk_data: Data::new(model),
+            drive: Drive::new(model.clone(), sensor, verified.clone(), 0.0),
+            verified,
+            verified_start: 0.0,
+            plant: Plant::new(plant_model, &spec.start, &vec![0.0; n]),
+            curtains,
+            normal: scenario.cell.curtains[0].normal,
+            peaks: quintic_peaks(&spec.start, &spec.goal, spec.duration),
+            master: None,
+            at: None,
+            speeds: SpeedLimits {
+                min_speed: run.min_speed,
+                restore_step: run.restore_step,
+            },
+            in_contact: false,
+            unanswered: 0,
+            brakes: false,
+            report: TrajectoryReport {
+                name: spec.name.clone(),
+                script: spec.script.name.clone(),
+                nominal: spec.duration,
+                min_clearance_moving: f64::INFINITY,
+                ..Default::default()
+            },
         })
-        .collect();
-    let normal = scenario.cell.curtains[0].normal;
-    let (peak_speed, peak_accel) = quintic_peaks(&spec.start, &spec.goal, spec.duration);
-    let mut master: Option<Master> = None;
-    let mut at: Option<PathState> = None;
-    let mut report = TrajectoryReport {
-        name: spec.name.clone(),
-        script: spec.script.name.clone(),
-        nominal: spec.duration,
-        min_clearance_moving: f64::INFINITY,
-        ..Default::default()
-    };
-    let limit = spec.duration * setup.patience_factor + setup.patience_s + spec.script.end();
-    let integral_law = ctl.law == reachguard::robot::ControlLaw::Pid;
-    let mut in_contact = false;
-    let mut unanswered = 0usize;
-    let mut brakes = false;
-    let mut tau_applied = vec![0.0; n];
-    let mut d = vec![0.0; n];
-    let budget = Duration::from_secs_f64(run.cycle);
-    let speeds = SpeedLimits {
-        min_speed: run.min_speed,
-        restore_step: run.restore_step,
-    };
+    }
 
-    // the monitor at time t
-    let observe = |t: f64,
-                   plant: &Plant,
-                   drive: &Drive,
-                   curtains: &mut [Curtain],
-                   fk: &mut Data<f64>,
-                   report: &mut TrajectoryReport,
-                   in_contact: &mut bool|
-     -> (f64, f64) {
-        let pose = spec.script.pose(t);
-        let person = body(&pose, spec.script.lateral, normal);
-        for c in curtains.iter_mut() {
+    /// `t_k` of cycle `k`, s.
+    fn cycle_start(&self, k: usize) -> f64 {
+        (k * self.per_cycle) as f64 * self.setup.model.controller.sample_time
+    }
+
+    /// The monitor at time `t`: the person and the curtains, the true
+    /// robot–person distance and contacts while moving, the limits. Returns
+    /// the distance and the person's nearest depth along the curtain normal.
+    fn observe(&mut self, t: f64) -> (f64, f64) {
+        let model = &self.setup.model;
+        let script = &self.spec.script;
+        let person = body(&script.pose(t), script.lateral, self.normal);
+        for c in self.curtains.iter_mut() {
             c.observe(t, &person);
         }
-        let frames = forward_kinematics(model, fk, &plant.q);
+        let frames = forward_kinematics(model, &mut self.fk_data, &self.plant.q);
         let mut dmin = f64::INFINITY;
         for (k, link) in model.links.iter().enumerate() {
             for cap in &link.collision {
@@ -508,17 +559,21 @@ pub fn drive_trajectory(
                 }
             }
         }
-        let desired = drive.desired_state(t);
-        let moving =
-            !(at_rest(&desired) && plant.qd.iter().all(|v| v.abs() <= setup.stationary_speed));
+        let report = &mut self.report;
+        let plant = &self.plant;
+        let moving = !(at_rest(&self.drive.desired_state(t))
+            && plant
+                .qd
+                .iter()
+                .all(|v| v.abs() <= self.setup.stationary_speed));
         if moving {
             report.min_clearance_moving = report.min_clearance_moving.min(dmin);
-            if dmin < 0.0 && !*in_contact {
+            if dmin < 0.0 && !self.in_contact {
                 report.contacts_moving += 1;
             }
-            *in_contact = dmin < 0.0;
+            self.in_contact = dmin < 0.0;
         } else {
-            *in_contact = false;
+            self.in_contact = false;
         }
         for (j, l) in model.links.iter().enumerate() {
             if plant.q[j] < l.limits.q_min || plant.q[j] > l.limits.q_max {
@@ -530,42 +585,31 @@ pub fn drive_trajectory(
         }
         let depth = person
             .iter()
-            .map(|c| c.min_along(normal))
+            .map(|c| c.min_along(self.normal))
             .fold(f64::INFINITY, f64::min);
         (dmin, depth)
-    };
-    observe(
-        0.0,
-        &plant,
-        &drive,
-        &mut curtains,
-        &mut fk_data,
-        &mut report,
-        &mut in_contact,
-    );
+    }
 
-    let mut k = 0usize;
-    'cycles: loop {
-        let t_k = (k * per_cycle) as f64 * ts;
-        if t_k > limit {
-            break;
-        }
-        for e in faults.before_cycle(t_k, run.cycle, link) {
-            *report.faults.entry(e.to_string()).or_default() += 1;
-        }
-        // 1. the committed motion, handed to the drive as sent
-        let (committed, rest) = split(&verified, t_k - verified_start, run.cycle)?;
-        verified = committed.clone().then(rest);
-        verified_start = t_k;
-        drive.command(verified.clone(), t_k);
-        // 2. the sample at t_k is the request's state
-        let (q, qd) = (plant.q.clone(), plant.qd.clone());
-        drive.sample(t_k, &q, &qd, &mut noise_rng);
-        let measured = (drive.measured().0.to_vec(), drive.measured().1.to_vec());
-        let integral = integral_law.then(|| drive.integral_used().to_vec());
-        // 3. plan
+    /// Steps 1–3 at `t_k`: the committed motion handed to the drive as sent,
+    /// the sample at `t_k` as the request's state, the master (replanned at
+    /// rest) and the proposals.
+    fn plan(&mut self, t_k: f64) -> Result<CyclePlan, CellError> {
+        let run = self.setup.run;
+        let spec = self.spec;
+        let (committed, rest) = split(&self.verified, t_k - self.verified_start, run.cycle)?;
+        self.verified = committed.clone().then(rest);
+        self.verified_start = t_k;
+        self.drive.command(self.verified.clone(), t_k);
+        let (q, qd) = (self.plant.q.clone(), self.plant.qd.clone());
+        self.drive.sample(t_k, &q, &qd, &mut self.noise_rng);
+        let measured = (
+            self.drive.measured().0.to_vec(),
+            self.drive.measured().1.to_vec(),
+        );
+        let integral = (self.setup.model.controller.law == reachguard::robot::ControlLaw::Pid)
+            .then(|| self.drive.integral_used().to_vec());
         let end = committed.end_state()?;
-        if at.is_none() && at_rest(&end) {
+        if self.at.is_none() && at_rest(&end) {
             let far = end
                 .q
                 .iter()
@@ -573,38 +617,45 @@ pub fn drive_trajectory(
                 .any(|(a, b)| (a - b).abs() > 1e-9);
             // a master from here, unless the current one already starts here
             // (waiting at rest for the person to leave)
-            let same = master.as_ref().is_some_and(|m| m.start == end.q);
+            let same = self.master.as_ref().is_some_and(|m| m.start == end.q);
             if far && !same {
-                let duration = if master.is_none() {
+                let duration = if self.master.is_none() {
                     spec.duration
                 } else {
-                    report.replans += 1;
-                    replan_duration(&end.q, &spec.goal, peak_speed, peak_accel, REPLAN_MIN)
+                    self.report.replans += 1;
+                    let (v, a) = self.peaks;
+                    replan_duration(&end.q, &spec.goal, v, a, REPLAN_MIN)
                 };
-                master = Some(Master::new(&end.q, &spec.goal, duration)?);
+                self.master = Some(Master::new(&end.q, &spec.goal, duration)?);
             }
             if far {
-                at = Some(PathState::nominal(0.0));
+                self.at = Some(PathState::nominal(0.0));
             }
         }
         // off the path and still braking: the verified path already ends
         // stationary and stays proven, so there is nothing to ask (a fresh
         // stop every cycle would only brake ever more gently)
-        let braking = at.is_none() && !at_rest(&end);
-        let proposals = match (&master, braking) {
+        let braking = self.at.is_none() && !at_rest(&end);
+        let proposals = match (&self.master, braking) {
             (_, true) => Vec::new(),
-            (Some(m), false) => candidates(m, at, &run.candidates, run.cycle, speeds)?,
+            (Some(m), false) => candidates(m, self.at, &run.candidates, run.cycle, self.speeds)?,
             (None, false) => candidates(
                 &Master::new(&end.q, &spec.goal, 1.0)?,
                 None,
                 &run.candidates,
                 run.cycle,
-                speeds,
+                self.speeds,
             )?,
         };
-        let since: Vec<Option<f64>> = curtains.iter().map(|c| c.since_interrupted(t_k)).collect();
+        let since: Vec<Option<f64>> = self
+            .curtains
+            .iter()
+            .map(|c| c.since_interrupted(t_k))
+            .collect();
+        let cell = &self.setup.scenario.cell;
         let human = Human {
-            light_curtains: curtains
+            light_curtains: self
+                .curtains
                 .iter()
                 .zip(&since)
                 .map(|(c, s)| LightCurtain {
@@ -613,19 +664,44 @@ pub fn drive_trajectory(
                     since_interrupted: *s,
                 })
                 .collect(),
-            v_max: Some(scenario.cell.v_max),
-            response_time: Some(scenario.cell.response_time),
+            v_max: Some(cell.v_max),
+            response_time: Some(cell.response_time),
         };
+        Ok(CyclePlan {
+            committed,
+            end,
+            measured,
+            integral,
+            human,
+            since,
+            braking,
+            proposals,
+        })
+    }
+
+    /// Step 3b: asks the service (or nothing while braking) and tallies the
+    /// answer; the watchdog.
+    fn ask(&mut self, t_k: f64, plan: &CyclePlan, link: &mut Link) -> Decision {
+        let run = self.setup.run;
+        let report = &mut self.report;
         report.cycles += 1;
+        let proposals = &plan.proposals;
         let decision = if proposals.is_empty() {
             report.braking += 1;
             Decision::default()
         } else {
             let make = |asked: &[&Proposal]| {
-                request(&measured, integral.clone(), &committed, asked, &human)
+                request(
+                    &plan.measured,
+                    plan.integral.clone(),
+                    &plan.committed,
+                    asked,
+                    &plan.human,
+                )
             };
-            let d = decide(link, run.order, budget, &make, &proposals);
-            if setup.trace
+            let budget = Duration::from_secs_f64(run.cycle);
+            let d = decide(link, run.order, budget, &make, proposals);
+            if self.setup.trace
                 && let Some((_, v)) = &d.chosen
                 && let Some(c) = v.clearance
                 && report.closest.as_ref().is_none_or(|x| c < x.clearance)
@@ -650,17 +726,21 @@ pub fn drive_trajectory(
         // brakes engaged (a category 1 stop); power returns with the answers
         let asked = !proposals.is_empty();
         if asked && (decision.late || decision.error.is_some()) {
-            unanswered += 1;
+            self.unanswered += 1;
         } else if asked {
-            unanswered = 0;
-            brakes = false;
+            self.unanswered = 0;
+            self.brakes = false;
         }
-        if !brakes
-            && unanswered >= WATCHDOG_CYCLES
-            && at_rest(&end)
-            && plant.qd.iter().all(|v| v.abs() <= setup.stationary_speed)
+        if !self.brakes
+            && self.unanswered >= WATCHDOG_CYCLES
+            && at_rest(&plan.end)
+            && self
+                .plant
+                .qd
+                .iter()
+                .all(|v| v.abs() <= self.setup.stationary_speed)
         {
-            brakes = true;
+            self.brakes = true;
             report.cat1_stops += 1;
         }
         for (name, reason) in &decision.refused {
@@ -673,40 +753,56 @@ pub fn drive_trajectory(
             let code = e.split(':').next().unwrap_or("error").to_string();
             *report.errors.entry(code).or_default() += 1;
         }
-        // 4. the plant runs to t_k + Δ under the drive
-        for i in 0..per_cycle {
+        decision
+    }
+
+    /// Step 4: the plant runs from `t_k` through one major cycle under the
+    /// drive. Returns `true` when the desired motion reached the goal (the
+    /// trajectory is done; its duration is recorded).
+    fn run_cycle(&mut self, t_k: f64) -> Result<bool, CellError> {
+        let model = self.setup.model.clone();
+        let ctl = &model.controller;
+        let scenario = self.setup.scenario;
+        let n = model.dof();
+        let ts = ctl.sample_time;
+        let mut d = vec![0.0; n];
+        let mut applied = vec![0.0; n];
+        for i in 0..self.per_cycle {
             let t_s = t_k + i as f64 * ts;
             if i > 0 {
-                let (q, qd) = (plant.q.clone(), plant.qd.clone());
-                drive.sample(t_s, &q, &qd, &mut noise_rng);
+                let (q, qd) = (self.plant.q.clone(), self.plant.qd.clone());
+                self.drive.sample(t_s, &q, &qd, &mut self.noise_rng);
             }
-            let desired = drive.desired_state(t_s);
-            if master.is_some()
+            let desired = self.drive.desired_state(t_s);
+            if self.master.is_some()
                 && at_rest(&desired)
                 && desired
                     .q
                     .iter()
-                    .zip(&spec.goal)
+                    .zip(&self.spec.goal)
                     .all(|(a, b)| (a - b).abs() <= 1e-9)
             {
-                report.duration = Some(t_s);
-                break 'cycles;
+                self.report.duration = Some(t_s);
+                return Ok(true);
             }
-            let tau = drive.torque().to_vec();
+            let tau = self.drive.torque().to_vec();
             for (j, l) in model.links.iter().enumerate() {
-                report.max_torque_share =
-                    report.max_torque_share.max(tau[j].abs() / l.limits.tau_max);
+                self.report.max_torque_share = self
+                    .report
+                    .max_torque_share
+                    .max(tau[j].abs() / l.limits.tau_max);
             }
-            for step in 0..sub {
-                let t = t_s + step as f64 * h;
-                dist.advance(t, &mut dist_rng);
+            for step in 0..self.sub {
+                let t = t_s + step as f64 * self.h;
+                self.dist.advance(t, &mut self.dist_rng);
+                let ed: Vec<f64> = (0..n).map(|j| desired.qd[j] - self.plant.qd[j]).collect();
                 if scenario.plant.disturbance == Disturbance::AccelerationWorst {
-                    let q_now = plant.q.clone();
-                    let ed: Vec<f64> = (0..n).map(|j| desired.qd[j] - plant.qd[j]).collect();
-                    dist.value(
+                    let q_now = self.plant.q.clone();
+                    let data = &mut self.nominal_data;
+                    self.dist.value(
                         t,
                         || {
-                            reachguard::robot::inertia_matrix(model, &mut nominal_data, &q_now)
+                            reachguard::robot::inertia_matrix(&model, data, &q_now)
                                 .try_inverse()
                                 .expect("SPD inertia")
                         },
@@ -714,8 +810,7 @@ pub fn drive_trajectory(
                         &mut d,
                     );
                 } else {
-                    let ed: Vec<f64> = (0..n).map(|j| desired.qd[j] - plant.qd[j]).collect();
-                    dist.value(
+                    self.dist.value(
                         t,
                         || unreachable!("only the acceleration kind asks"),
                         &ed,
@@ -723,87 +818,93 @@ pub fn drive_trajectory(
                     );
                 }
                 if step == 0 && scenario.plant.parametric_error > 0.0 {
-                    let eq = plant.equivalent_disturbance(model, &mut nominal_data, &tau, &d)?;
+                    let eq = self.plant.equivalent_disturbance(
+                        &model,
+                        &mut self.nominal_data,
+                        &tau,
+                        &d,
+                    )?;
                     for (e, bound) in eq.iter().zip(&ctl.model_error) {
-                        report.max_model_error_share =
-                            report.max_model_error_share.max(e.abs() / bound);
+                        self.report.max_model_error_share =
+                            self.report.max_model_error_share.max(e.abs() / bound);
                     }
                 }
                 for j in 0..n {
-                    tau_applied[j] = tau[j] + d[j];
+                    applied[j] = tau[j] + d[j];
                 }
-                if brakes {
+                if self.brakes {
                     // power off, brakes holding: the arm does not move
-                    plant.qd.iter_mut().for_each(|v| *v = 0.0);
-                    report.braked_s += h;
+                    self.plant.qd.iter_mut().for_each(|v| *v = 0.0);
+                    self.report.braked_s += self.h;
                 } else {
-                    plant.step_held(h, &tau_applied)?;
+                    self.plant.step_held(self.h, &applied)?;
                 }
-                let (dmin, depth) = observe(
-                    t + h,
-                    &plant,
-                    &drive,
-                    &mut curtains,
-                    &mut fk_data,
-                    &mut report,
-                    &mut in_contact,
-                );
-                if setup.trace && step + 1 == sub {
-                    report.sample_trace.push(SampleRecord {
-                        t: t + h,
-                        q: plant.q.clone(),
-                        q_des: drive.desired_state(t + h).q,
+                let (dmin, depth) = self.observe(t + self.h);
+                if self.setup.trace && step + 1 == self.sub {
+                    let q_des = self.drive.desired_state(t + self.h).q;
+                    self.report.sample_trace.push(SampleRecord {
+                        t: t + self.h,
+                        q: self.plant.q.clone(),
+                        q_des,
                         distance: dmin,
                         person_depth: depth,
                     });
                 }
             }
         }
-        // 5. the switch at t_k + Δ
-        let t_next = ((k + 1) * per_cycle) as f64 * ts;
-        let moving_on = !at_rest(&end);
+        Ok(false)
+    }
+
+    /// Step 5: the switch at `t_next = t_k + Δ` to the chosen candidate and
+    /// its planned stop, or the last verified path goes on.
+    fn switch(&mut self, t_k: f64, t_next: f64, plan: CyclePlan, decision: Decision) {
+        let moving_on = !at_rest(&plan.end);
+        let report = &mut self.report;
         let chosen_name;
         let mut clearance = None;
         match decision.chosen {
             Some((i, verdict)) => {
-                let p = &proposals[i];
+                let p = &plan.proposals[i];
                 chosen_name = p.name.clone();
                 clearance = verdict.clearance;
-                let Some(stop) = verdict.stop else {
-                    // a safe verdict always carries its stop; without one
-                    // nothing is switched to
-                    report.kept += 1;
-                    at = None;
-                    k += 1;
-                    continue;
-                };
-                verified = match &p.trajectory {
-                    Some(t) => t.clone().then(stop),
-                    None => stop,
-                };
-                verified_start = t_next;
-                drive.command(verified.clone(), t_next);
-                if p.trajectory.is_none() {
-                    if at.is_some() && report.cycles > 1 {
-                        report.stop_only += 1;
-                        let cause = decision.first_cause.clone().unwrap_or_default();
-                        let tally = if moving_on {
-                            &mut report.stops
-                        } else {
-                            &mut report.held
+                match verdict.stop {
+                    Some(stop) => {
+                        self.verified = match &p.trajectory {
+                            Some(t) => t.clone().then(stop),
+                            None => stop,
                         };
-                        *tally.entry(cause).or_default() += 1;
+                        self.verified_start = t_next;
+                        self.drive.command(self.verified.clone(), t_next);
+                        if p.trajectory.is_none() {
+                            if self.at.is_some() && report.cycles > 1 {
+                                report.stop_only += 1;
+                                let cause = decision.first_cause.clone().unwrap_or_default();
+                                let tally = if moving_on {
+                                    &mut report.stops
+                                } else {
+                                    &mut report.held
+                                };
+                                *tally.entry(cause).or_default() += 1;
+                            }
+                            self.at = None;
+                        } else {
+                            self.at = p.end;
+                        }
                     }
-                    at = None;
-                } else {
-                    at = p.end;
+                    None => {
+                        // a safe verdict always carries its stop; without
+                        // one nothing is switched to
+                        report.kept += 1;
+                        self.at = None;
+                        return;
+                    }
                 }
             }
-            None if braking => chosen_name = "brake".into(),
+            None if plan.braking => chosen_name = "brake".into(),
             None => {
                 chosen_name = "keep".into();
                 report.kept += 1;
-                if at.is_some() {
+                if self.at.is_some() {
                     let cause = decision
                         .first_cause
                         .clone()
@@ -815,28 +916,60 @@ pub fn drive_trajectory(
                     };
                     *tally.entry(cause).or_default() += 1;
                 }
-                at = None;
+                self.at = None;
             }
         }
-        if setup.trace {
+        if self.setup.trace {
+            let first = plan.proposals.first().map(|p| &p.name);
             report.cycle_trace.push(CycleRecord {
                 t: t_k,
                 chosen: chosen_name,
-                speed: at.map_or(0.0, |p| p.speed),
+                speed: self.at.map_or(0.0, |p| p.speed),
                 service_us: decision.service_us,
                 round_trip_us: decision.round_trip_us,
                 clearance,
                 first_refused: decision
                     .refused
                     .first()
-                    .filter(|(name, _)| Some(name) == proposals.first().map(|p| &p.name))
+                    .filter(|(name, _)| Some(name) == first)
                     .map(|(_, r)| r.clone()),
-                since_interrupted: since.first().copied().flatten(),
+                since_interrupted: plan.since.first().copied().flatten(),
             });
         }
-        k += 1;
     }
-    report.interruptions = curtains.iter().map(|c| c.interruptions).sum();
-    report.resets = curtains.iter().map(|c| c.resets).sum();
-    Ok(report)
+
+    fn finish(mut self) -> TrajectoryReport {
+        self.report.interruptions = self.curtains.iter().map(|c| c.interruptions).sum();
+        self.report.resets = self.curtains.iter().map(|c| c.resets).sum();
+        self.report
+    }
+}
+
+/// Drives one trajectory to its goal (or until it runs out of patience):
+/// every major cycle plan, ask, run the plant, switch.
+pub fn drive_trajectory(
+    setup: &CellSetup<'_>,
+    spec: &TrajectorySpec,
+    link: &mut Link,
+    faults: &mut dyn FaultHook,
+) -> Result<TrajectoryReport, CellError> {
+    let mut cell = Cell::new(setup, spec)?;
+    cell.observe(0.0);
+    let limit = spec.duration * setup.patience_factor + setup.patience_s + spec.script.end();
+    for k in 0.. {
+        let t_k = cell.cycle_start(k);
+        if t_k > limit {
+            break;
+        }
+        for e in faults.before_cycle(t_k, setup.run.cycle, link) {
+            *cell.report.faults.entry(e.to_string()).or_default() += 1;
+        }
+        let plan = cell.plan(t_k)?;
+        let decision = cell.ask(t_k, &plan, link);
+        if cell.run_cycle(t_k)? {
+            break;
+        }
+        cell.switch(t_k, cell.cycle_start(k + 1), plan, decision);
+    }
+    Ok(cell.finish())
 }
