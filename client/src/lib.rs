@@ -7,6 +7,7 @@
 //!   enters, and the light curtain with the cell's latch;
 //! * [`planner`] — master trajectories and the candidates of a major cycle;
 //! * [`link`] — one long-lived `VerifyStream`;
+//! * [`loadtest`] — the integrator's latency test with a recorded mix;
 //! * [`cell`] — the closed loop of one trajectory and its monitor;
 //!   [`faults`] — the service killed, restarted, slowed, the stream dropped;
 //! * [`scenario`] — the scenario files; [`table1`] — the paper's Table I,
@@ -19,6 +20,7 @@ pub mod curtain;
 pub mod faults;
 pub mod geometry;
 pub mod link;
+pub mod loadtest;
 pub mod person;
 pub mod planner;
 pub mod plot;

@@ -2,7 +2,11 @@
 //!
 //! * `reachguard-sim table1 --serve` — the paper's Table I, ours beside it;
 //! * `reachguard-sim run --run D --trajectory 3 --serve --plot DIR` — one
-//!   trajectory, its report as JSON, SVG plots.
+//!   trajectory, its report as JSON, SVG plots;
+//! * `reachguard-sim loadtest --addr HOST:PORT --rate 500 --duration 60` —
+//!   verify latency under load with the recorded mix (`config/loadtest/`);
+//! * `reachguard-sim record-mix --serve --out config/loadtest` — records
+//!   that mix again from simulator runs.
 //!
 //! `--serve` starts the real service in-process on `127.0.0.1:0`;
 //! `--addr HOST:PORT` uses a running one.
@@ -19,6 +23,7 @@ use reachguard::robot::RobotModel;
 use reachguard_sim::cell::{CellSetup, TrajectoryReport, TrajectorySpec, drive_trajectory};
 use reachguard_sim::faults::{Fault, FaultKind, Injector, parse_faults};
 use reachguard_sim::link::{Answer, Link};
+use reachguard_sim::loadtest::{self, Load, LoadReport, LoadRun, LoadSettings, Transport};
 use reachguard_sim::plot;
 use reachguard_sim::scenario::Scenario;
 use reachguard_sim::service::{InProcess, serve, wait_ready};
@@ -42,10 +47,84 @@ enum Command {
     Table1(Table1Args),
     /// Runs one trajectory of one run and prints its report (JSON).
     Run(RunArgs),
+    /// Load-tests a service with a recorded request mix: gRPC unary, one
+    /// stream per controller, REST; open loop at a fixed rate or closed
+    /// loop; HDR percentiles as a table and JSON.
+    Loadtest(LoadtestArgs),
+    /// Records the request mix of `loadtest` from simulator runs (the
+    /// scenario's trajectories with 2 and 4 candidates, its curtain and one
+    /// farther away), sorted into classes, into `--out`.
+    RecordMix(RecordMixArgs),
 }
 
 #[derive(Args)]
-struct Target {
+struct LoadtestArgs {
+    #[command(flatten)]
+    service: ServiceArgs,
+    /// Transports to run, one after the other: `stream`, `unary`, `rest`.
+    #[arg(long, value_delimiter = ',', default_value = "stream")]
+    transport: Vec<Transport>,
+    /// Open loop: requests per second over all controllers (default 100
+    /// unless --closed).
+    #[arg(long, conflicts_with = "closed")]
+    rate: Option<f64>,
+    /// Closed loop: each controller sends its next request when the last
+    /// one returned.
+    #[arg(long)]
+    closed: bool,
+    /// Simulated cell controllers (connections; one stream each).
+    #[arg(long, default_value_t = 4)]
+    controllers: usize,
+    /// Measured seconds per transport.
+    #[arg(long, default_value_t = 10.0)]
+    duration: f64,
+    /// Seconds sent before measuring.
+    #[arg(long, default_value_t = 1.0)]
+    warmup: f64,
+    /// A reply later than this many seconds counts as an error.
+    #[arg(long, default_value_t = 2.0)]
+    timeout: f64,
+    /// Mix files or directories of `*.jsonl` (default: the built-in mix,
+    /// config/loadtest/).
+    #[arg(long)]
+    mix: Vec<String>,
+    /// Only these classes of the mix: `near-4`, or `near` for 2 and 4.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Write the report as JSON here.
+    #[arg(long)]
+    json: Option<String>,
+    /// Write the Markdown table here (also printed).
+    #[arg(long)]
+    markdown: Option<String>,
+    /// Exit non-zero when any transport's p99 exceeds this many ms or any
+    /// request failed.
+    #[arg(long)]
+    check_p99: Option<f64>,
+}
+
+#[derive(Args)]
+struct RecordMixArgs {
+    #[command(flatten)]
+    service: ServiceArgs,
+    /// Base scenario (default: the built-in paper scenario).
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Where the far variant moves the first curtain, m (the far class).
+    #[arg(long, default_value_t = 2.5)]
+    far_offset: f64,
+    /// Requests kept per class and candidate count.
+    #[arg(long, default_value_t = 32)]
+    per_class: usize,
+    /// Directory for the mix files (`near-4.jsonl`, …).
+    #[arg(long)]
+    out: String,
+}
+
+/// Which service: started in-process on loopback, or a running one at an
+/// address given explicitly (there is no default address).
+#[derive(Args)]
+struct ServiceArgs {
     /// Start the service in-process on 127.0.0.1:0.
     #[arg(long, conflicts_with = "addr")]
     serve: bool,
@@ -55,6 +134,12 @@ struct Target {
     /// `key=value` settings for the in-process service (as `reachguard serve --set`).
     #[arg(long = "set", requires = "serve")]
     set: Vec<String>,
+}
+
+#[derive(Args)]
+struct Target {
+    #[command(flatten)]
+    service: ServiceArgs,
     /// Scenario file (default: the built-in paper scenario, config/scenarios/paper.toml).
     #[arg(long)]
     scenario: Option<String>,
@@ -117,6 +202,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Table1(a) => table1(&rt, a),
         Command::Run(a) => run_one(&rt, a),
+        Command::Loadtest(a) => loadtest(&rt, a),
+        Command::RecordMix(a) => record_mix(&rt, a),
     };
     match result {
         Ok(code) => code,
@@ -137,23 +224,18 @@ struct Session {
     faults: Vec<Fault>,
 }
 
-fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> {
-    let scenario = match &t.scenario {
-        Some(p) => Scenario::load(p).map_err(|e| e.to_string())?,
-        None => Scenario::paper(),
-    };
-    let model = Arc::new(RobotModel::puma560());
-    let faults = match &t.faults {
-        Some(spec) => parse_faults(spec)?,
-        None => Vec::new(),
-    };
-    if !t.serve
-        && faults
-            .iter()
-            .any(|f| matches!(f.kind, FaultKind::Kill | FaultKind::Restart))
-    {
-        return Err("--faults: kill and restart need the in-process service (--serve)".into());
-    }
+/// A service to talk to, ready, running the simulator's robot.
+struct Connected {
+    service: Option<InProcess>,
+    addr: SocketAddr,
+    info: reachguard::service::proto::v1::RobotInfo,
+}
+
+fn connect(
+    rt: &tokio::runtime::Runtime,
+    t: &ServiceArgs,
+    model: &RobotModel,
+) -> Result<Connected, String> {
     let (service, addr) = if t.serve {
         let s = rt.block_on(serve(&t.set))?;
         let a = s.addr;
@@ -177,6 +259,35 @@ fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> 
             info.name, info.robot_hash
         ));
     }
+    Ok(Connected {
+        service,
+        addr,
+        info,
+    })
+}
+
+fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> {
+    let scenario = match &t.scenario {
+        Some(p) => Scenario::load(p).map_err(|e| e.to_string())?,
+        None => Scenario::paper(),
+    };
+    let model = Arc::new(RobotModel::puma560());
+    let faults = match &t.faults {
+        Some(spec) => parse_faults(spec)?,
+        None => Vec::new(),
+    };
+    if !t.service.serve
+        && faults
+            .iter()
+            .any(|f| matches!(f.kind, FaultKind::Kill | FaultKind::Restart))
+    {
+        return Err("--faults: kill and restart need the in-process service (--serve)".into());
+    }
+    let Connected {
+        service,
+        addr,
+        info,
+    } = connect(rt, &t.service, &model)?;
     let stationary_speed = info
         .verifier
         .as_ref()
@@ -382,4 +493,298 @@ fn run_one(rt: &tokio::runtime::Runtime, a: RunArgs) -> Result<ExitCode, String>
     } else {
         ExitCode::SUCCESS
     })
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "?".into())
+}
+
+fn seconds(field: &str, v: f64) -> Result<Duration, String> {
+    if v.is_finite() && (0.0..=1e6).contains(&v) {
+        Ok(Duration::from_secs_f64(v))
+    } else {
+        Err(format!(
+            "{field}: must be a number of seconds in [0, 1e6], got {v}"
+        ))
+    }
+}
+
+fn loadtest(rt: &tokio::runtime::Runtime, a: LoadtestArgs) -> Result<ExitCode, String> {
+    if let Some(p) = a.check_p99
+        && !(p.is_finite() && p > 0.0)
+    {
+        return Err(format!(
+            "--check-p99: must be a positive number of ms, got {p}"
+        ));
+    }
+    let mix = loadtest::load_mix(&a.mix, &a.only).map_err(|e| e.to_string())?;
+    let counts = loadtest::classes(&mix);
+    let mix = Arc::new(mix);
+    let load = if a.closed {
+        Load::Closed
+    } else {
+        Load::Open {
+            rate: a.rate.unwrap_or(100.0),
+        }
+    };
+    let (duration, warmup, timeout) = (
+        seconds("--duration", a.duration)?,
+        seconds("--warmup", a.warmup)?,
+        seconds("--timeout", a.timeout)?,
+    );
+    if a.transport.is_empty() {
+        return Err("--transport: give at least one of stream, unary, rest".into());
+    }
+    // every setting is checked before the service is started or asked
+    let mut plan: Vec<LoadSettings> = a
+        .transport
+        .iter()
+        .map(|&transport| LoadSettings {
+            addr: a.service.addr.unwrap_or(([127, 0, 0, 1], 0).into()),
+            transport,
+            load,
+            controllers: a.controllers,
+            duration,
+            warmup,
+            timeout,
+        })
+        .collect();
+    for s in &plan {
+        s.validate().map_err(|e| e.to_string())?;
+    }
+    let model = RobotModel::puma560();
+    let c = connect(rt, &a.service, &model)?;
+    for s in &mut plan {
+        s.addr = c.addr;
+    }
+    let load_before = load_average();
+    let mut runs = Vec::new();
+    for settings in &plan {
+        let what = match load {
+            Load::Open { rate } => format!("open loop at {rate} requests/s"),
+            Load::Closed => "closed loop".to_string(),
+        };
+        eprintln!(
+            "{}: {what}, {} controllers, {:.1} s warm-up + {:.1} s measured",
+            settings.transport,
+            settings.controllers,
+            warmup.as_secs_f64(),
+            duration.as_secs_f64()
+        );
+        let started = Instant::now();
+        let total = (warmup + duration).as_secs_f64();
+        let ticker = rt.spawn(async move {
+            loop {
+                tokio::time::sleep(Duration::from_secs(1)).await;
+                eprint!(
+                    "\r  {:.0} / {total:.0} s",
+                    started.elapsed().as_secs_f64().min(total)
+                );
+                let _ = std::io::stderr().flush();
+            }
+        });
+        let tally = rt.block_on(loadtest::run(settings, mix.clone()));
+        ticker.abort();
+        let tally = tally.map_err(|e| e.to_string())?;
+        let r = LoadRun::new(settings, &tally);
+        eprintln!(
+            "\r  {} answered, {} failed, {:.0} verifies/s, p50 {:.2} ms, p99 {:.2} ms",
+            r.completed,
+            r.failed(),
+            r.throughput,
+            r.latency_ms.p50,
+            r.latency_ms.p99
+        );
+        runs.push(r);
+    }
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let machine = format!(
+        "Machine: {cores} cores, load average {load_before} before and {} after; service {} (table {}), the load generator on the same machine.",
+        load_average(),
+        if c.service.is_some() {
+            format!("in-process on {}", c.addr)
+        } else {
+            format!("at {}", c.addr)
+        },
+        c.info
+            .table
+            .as_ref()
+            .map_or("?".to_string(), |t| format!("{} cells", t.cells))
+    );
+    let report = LoadReport {
+        machine,
+        mix: counts,
+        runs,
+    };
+    let md = loadtest::markdown(&report);
+    println!("{md}");
+    if let Some(p) = &a.markdown {
+        std::fs::write(p, &md).map_err(|e| format!("--markdown {p}: {e}"))?;
+    }
+    if let Some(p) = &a.json {
+        let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        std::fs::write(p, text).map_err(|e| format!("--json {p}: {e}"))?;
+    }
+    if let Some(limit) = a.check_p99 {
+        let missed = loadtest::check_p99(&report, limit);
+        if !missed.is_empty() {
+            for m in &missed {
+                eprintln!("check failed: {m}");
+            }
+            return Ok(ExitCode::from(3));
+        }
+        eprintln!("check passed: every p99 within {limit} ms, no failed request");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn record_mix(rt: &tokio::runtime::Runtime, a: RecordMixArgs) -> Result<ExitCode, String> {
+    use reachguard_sim::scenario::{CandidateKind, Order, RunSettings};
+    if a.per_class == 0 {
+        return Err("--per-class: must be at least 1".into());
+    }
+    if !(a.far_offset.is_finite() && a.far_offset > 0.0) {
+        return Err(format!(
+            "--far-offset: must be a positive distance in m, got {}",
+            a.far_offset
+        ));
+    }
+    let near = match &a.scenario {
+        Some(p) => Scenario::load(p).map_err(|e| e.to_string())?,
+        None => Scenario::paper(),
+    };
+    let mut far = near.clone();
+    let Some(curtain) = far.cell.curtains.first_mut() else {
+        return Err("--scenario: the scenario has no light curtain".into());
+    };
+    let near_offset = curtain.offset;
+    curtain.offset = a.far_offset;
+    std::fs::create_dir_all(&a.out).map_err(|e| format!("--out {}: {e}", a.out))?;
+    let model = Arc::new(RobotModel::puma560());
+    let c = connect(rt, &a.service, &model)?;
+    let stationary_speed = c
+        .info
+        .verifier
+        .as_ref()
+        .map(|v| v.stationary_speed)
+        .ok_or("the service's robot description has no verifier settings")?;
+    let run = |name: &str, candidates: Vec<CandidateKind>| RunSettings {
+        name: name.into(),
+        description: String::new(),
+        cycle: 0.08,
+        candidates,
+        order: Order::Parallel,
+        min_speed: 0.2,
+        restore_step: None,
+        paper: None,
+    };
+    let runs = [
+        run("two", vec![CandidateKind::Follow, CandidateKind::Stop]),
+        run(
+            "four",
+            vec![
+                CandidateKind::Follow,
+                CandidateKind::Reduce { factor: 0.75 },
+                CandidateKind::Reduce { factor: 0.5 },
+                CandidateKind::Stop,
+            ],
+        ),
+    ];
+    let tmp = std::env::temp_dir().join(format!(
+        "reachguard-record-mix-{}.jsonl",
+        std::process::id()
+    ));
+    let started = Instant::now();
+    for (variant, scenario) in [("near", &near), ("far", &far)] {
+        for r in &runs {
+            let file = std::fs::OpenOptions::new()
+                .create(true)
+                .append(true)
+                .open(&tmp)
+                .map_err(|e| format!("{}: {e}", tmp.display()))?;
+            let mut link = Link::new(rt.handle().clone(), &c.addr.to_string())?;
+            link.record_to(Box::new(std::io::BufWriter::new(file)));
+            let setup = CellSetup {
+                scenario,
+                run: r,
+                model: model.clone(),
+                stationary_speed,
+                patience_factor: 4.0,
+                patience_s: 10.0,
+                trace: false,
+            };
+            let all = TrajectorySpec::all(scenario);
+            let label = format!("{variant}/{}", r.name);
+            for (i, spec) in all.iter().enumerate() {
+                progress(&label, i, all.len(), started);
+                drive_trajectory(
+                    &setup,
+                    spec,
+                    &mut link,
+                    &mut reachguard_sim::faults::NoFaults,
+                )
+                .map_err(|e| format!("{label}, {}: {e}", spec.name))?;
+            }
+            progress(&label, all.len(), all.len(), started);
+            eprintln!();
+        }
+    }
+    let text = std::fs::read_to_string(&tmp).map_err(|e| format!("{}: {e}", tmp.display()))?;
+    let _ = std::fs::remove_file(&tmp);
+    let records: Vec<loadtest::Recorded> = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| serde_json::from_str(l).map_err(|e| format!("recorded line {}: {e}", i + 1)))
+        .collect::<Result<_, _>>()?;
+    let total = records.len();
+    let mut found: std::collections::BTreeMap<String, usize> = Default::default();
+    for r in &records {
+        if let Some(c) = loadtest::classify(r) {
+            *found.entry(c).or_insert(0) += 1;
+        }
+    }
+    let kept = loadtest::sample(records, a.per_class);
+    for class in loadtest::CLASSES {
+        for n in loadtest::CANDIDATE_COUNTS {
+            let name = format!("{class}-{n}");
+            let rows = kept.get(&name).map_or(&[][..], Vec::as_slice);
+            let path = Path::new(&a.out).join(format!("{name}.jsonl"));
+            let mut out = format!(
+                "# {name}: {} of {} recorded requests of this class, evenly spaced over the recording.\n\
+                 # Recorded by `reachguard-sim record-mix`: every trajectory of scenario {:?} with 2 (follow, stop) and\n\
+                 # 4 (follow, reduce 0.75, reduce 0.5, stop) candidates at an 80 ms major cycle, its curtain at\n\
+                 # {near_offset} m (near) and at {} m (far); service table: {} cells.\n",
+                rows.len(),
+                found.get(&name).copied().unwrap_or(0),
+                near.name,
+                a.far_offset,
+                c.info.table.as_ref().map_or(0, |t| t.cells),
+            );
+            for r in rows {
+                out.push_str(&serde_json::to_string(r).map_err(|e| e.to_string())?);
+                out.push('\n');
+            }
+            std::fs::write(&path, out).map_err(|e| format!("{}: {e}", path.display()))?;
+            if rows.len() < a.per_class {
+                eprintln!(
+                    "warning: {name}: only {} requests (wanted {})",
+                    rows.len(),
+                    a.per_class
+                );
+            }
+        }
+    }
+    eprintln!(
+        "{total} requests recorded; by class: {}; wrote {}",
+        found
+            .iter()
+            .map(|(c, n)| format!("{c} {n}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        a.out
+    );
+    Ok(ExitCode::SUCCESS)
 }

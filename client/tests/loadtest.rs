@@ -1,0 +1,157 @@
+//! The load test, CI-sized: `reachguard-sim loadtest` against the real
+//! service (started in-process on 127.0.0.1:0, its table built in a
+//! temporary directory) over all three transports, open and closed loop, a
+//! few seconds each with a loose bound, so the tool keeps working; its
+//! verdicts must be the ones recorded in the mix; and bad options are
+//! refused, naming the option, before any load is sent.
+
+use std::process::Command;
+use std::time::Duration;
+
+use reachguard_sim::service::{serve, wait_ready};
+
+fn sim() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
+}
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn the_load_test_drives_every_transport_and_checks_its_p99() {
+    let dir = std::env::temp_dir().join(format!("reachguard-sim-loadtest-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let service = rt
+        .block_on(serve(&[format!(
+            "table.path={}",
+            dir.join("puma560.rgcells").display()
+        )]))
+        .expect("the service starts");
+    rt.block_on(wait_ready(service.addr, Duration::from_secs(600)))
+        .expect("the service gets ready");
+    let addr = service.addr.to_string();
+
+    // open loop, every transport, a loose p99 bound
+    let open = dir.join("open.json");
+    let out = sim()
+        .args([
+            "loadtest",
+            "--addr",
+            &addr,
+            "--transport",
+            "stream,unary,rest",
+        ])
+        .args(["--rate", "40", "--duration", "2", "--warmup", "0.3"])
+        .args(["--check-p99", "2000", "--json"])
+        .arg(&open)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("check passed"), "{stderr}");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("| gRPC stream | open 40/s, 4 ctl |"),
+        "{stdout}"
+    );
+    let report = json(&open);
+    let runs = report["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 3);
+    for (run, transport) in runs.iter().zip(["stream", "unary", "rest"]) {
+        assert_eq!(run["settings"]["transport"], transport);
+        // 2 s at 40/s: 80 requests in the window, every one answered
+        assert_eq!(run["sent"], 80, "{transport}: {run}");
+        assert_eq!(run["completed"], 80, "{transport}: {run}");
+        assert!(run["errors"].as_object().unwrap().is_empty(), "{run}");
+        // the service computed the verdicts the mix was recorded with
+        // (if the verifier changed on purpose: `reachguard-sim record-mix`)
+        assert_eq!(run["verdicts_differing"], 0, "{transport}: {run}");
+        let lat = &run["latency_ms"];
+        assert!(lat["p50"].as_f64().unwrap() > 0.0);
+        assert!(lat["p50"].as_f64().unwrap() <= lat["p99"].as_f64().unwrap());
+        assert!(lat["p99"].as_f64().unwrap() <= lat["max"].as_f64().unwrap());
+        assert_eq!(
+            run["classes"].as_array().unwrap().len(),
+            8,
+            "every class was sent"
+        );
+    }
+    assert_eq!(report["mix"].as_object().unwrap().len(), 8);
+
+    // closed loop on streams, one class; a p99 bound nobody meets fails
+    let closed = dir.join("closed.json");
+    let out = sim()
+        .args([
+            "loadtest",
+            "--addr",
+            &addr,
+            "--closed",
+            "--controllers",
+            "2",
+        ])
+        .args(["--duration", "1", "--warmup", "0.2", "--only", "near-4"])
+        .args(["--check-p99", "0.001", "--json"])
+        .arg(&closed)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("check failed: gRPC stream (closed, 2 ctl): p99"),
+        "{stderr}"
+    );
+    let report = json(&closed);
+    let run = &report["runs"][0];
+    assert!(run["completed"].as_u64().unwrap() >= 10, "{run}");
+    assert_eq!(run["completed"], run["sent"], "{run}");
+    assert_eq!(run["verdicts_differing"], 0, "{run}");
+    assert_eq!(report["mix"], serde_json::json!({"near-4": 32}));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_options_are_refused_by_name_before_any_load() {
+    for (args, expected) in [
+        (
+            &["--addr", "127.0.0.1:9", "--rate", "0"][..],
+            "--rate: must be in (0, 100000]",
+        ),
+        (
+            &["--addr", "127.0.0.1:9", "--controllers", "0"][..],
+            "--controllers: must be in 1..=1024",
+        ),
+        (
+            &["--addr", "127.0.0.1:9", "--duration=-1"][..],
+            "--duration: must be a number of seconds",
+        ),
+        (
+            &["--addr", "127.0.0.1:9", "--only", "nearby"][..],
+            "--only nearby: no request",
+        ),
+        (
+            &["--addr", "127.0.0.1:9", "--check-p99", "0"][..],
+            "--check-p99: must be a positive",
+        ),
+        (
+            &["--addr", "127.0.0.1:9", "--mix", "/nonexistent"][..],
+            "/nonexistent: ",
+        ),
+        (
+            &["--rate", "10"][..],
+            "give --serve (start the service in-process) or --addr",
+        ),
+    ] {
+        let out = sim().arg("loadtest").args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    let out = sim()
+        .args(["loadtest", "--addr", "127.0.0.1:9", "--transport", "udp"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("\"udp\" is not a transport"), "{stderr}");
+}
