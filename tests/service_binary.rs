@@ -698,3 +698,57 @@ async fn sigterm_during_the_table_build_exits_promptly() {
         s.stderr()
     );
 }
+
+/// A memory figure of process `pid` from `/proc/PID/status` (Linux), KiB:
+/// `VmHWM` is the peak resident set, `VmRSS` the current one.
+fn memory_kib(pid: u32, key: &str) -> Option<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix(key)?.strip_prefix(':'))
+        .and_then(|v| v.split_whitespace().next()?.parse().ok())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_serving_process_with_the_default_table_peaks_under_128_mib() {
+    if !Path::new("/proc/self/status").exists() {
+        eprintln!("no /proc on this system: the memory test cannot measure");
+        return;
+    }
+    let dir = TempDir::new("memory");
+    let table = dir.path("default.rgcells");
+    let table_arg = table.to_str().unwrap();
+    // the first start builds the default table (32400 cells) and saves it
+    let mut s = Served::spawn(&dir.0, &["--table", table_arg], &[]);
+    s.wait_ready().await;
+    s.sigterm();
+    assert!(s.wait_exit(Duration::from_secs(60)).await.success());
+    // the second loads it, as a service in production starts
+    let mut s = Served::spawn(&dir.0, &["--table", table_arg], &[]);
+    s.wait_ready().await;
+    assert!(s.stderr().contains("cell table loaded"), "{}", s.stderr());
+    let client = reqwest_client();
+    let url = s.url("/v1/verify");
+    for body in [example_request(), heavy_request()]
+        .iter()
+        .map(Value::to_string)
+        .cycle()
+        .take(40)
+    {
+        let (status, _) = post_verify(&client, &url, body).await.unwrap();
+        assert_eq!(status, 200);
+    }
+    let pid = s.child.id();
+    let peak = memory_kib(pid, "VmHWM").expect("VmHWM in /proc/PID/status");
+    let now = memory_kib(pid, "VmRSS").expect("VmRSS in /proc/PID/status");
+    eprintln!(
+        "serving with the default table: peak resident {:.1} MiB, now {:.1} MiB",
+        peak as f64 / 1024.0,
+        now as f64 / 1024.0
+    );
+    assert!(
+        peak <= 128 * 1024,
+        "peak resident memory {:.1} MiB exceeds 128 MiB",
+        peak as f64 / 1024.0
+    );
+}
