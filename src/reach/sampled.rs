@@ -30,6 +30,8 @@
 // Index loops mirror the formulas (joints, directions, components).
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::{Arc, Mutex, OnceLock};
+
 use rayon::prelude::*;
 
 use crate::cells::JointDependence;
@@ -150,7 +152,8 @@ impl DynamicsSlopes {
         let n = model.dof();
         let dep = JointDependence::analyse(model);
         let gridded: Vec<usize> = (0..n).filter(|&j| dep.joints[j].needs_grid()).collect();
-        let (ddh, ddg) = second_derivatives(model, margin_q, &gridded);
+        let second = second_derivatives_shared(model, margin_q, &gridded);
+        let (ddh, ddg) = (&second.0, &second.1);
         let (dg, dh) = match table {
             Some((th, tg)) => {
                 // over the margin: |f'(q')| ≤ |f'(q)| + Σ_b sup|∂_b f'| |q'_b − q_b|
@@ -302,6 +305,60 @@ fn first_derivatives(
 /// `(ddh, ddg)`: `|∂²H_kl/∂q_b∂q_m|` at `((k·n + l)·n + b)·n + m` and
 /// `|∂²g_k/∂q_b∂q_m|` at `(k·n + b)·n + m` over coarse sub-boxes of the
 /// widened limits, by nested interval dual numbers.
+/// The second derivatives computed so far, by model, margin and gridded
+/// joints: a pure function of immutable inputs (≈ 0.5 s for the PUMA 560 on
+/// two cores), so a service can compute it while it loads its cell table
+/// ([`SampledControl::prepare`]) and every verifier for an equal model shares
+/// it. A few entries at most.
+type SecondDerivatives = (Vec<f64>, Vec<f64>);
+
+struct SecondEntry {
+    model: RobotModel,
+    margin_q: Vec<f64>,
+    gridded: Vec<usize>,
+    value: Arc<OnceLock<Arc<SecondDerivatives>>>,
+}
+
+static SECOND_DERIVATIVES: Mutex<Vec<SecondEntry>> = Mutex::new(Vec::new());
+
+/// Entries kept (tests build many perturbed models; a service one).
+const SECOND_DERIVATIVES_KEPT: usize = 8;
+
+/// [`second_derivatives`], computed once per equal input; a second caller
+/// while the first computes waits for its result.
+fn second_derivatives_shared(
+    model: &RobotModel,
+    margin_q: &[f64],
+    gridded: &[usize],
+) -> Arc<SecondDerivatives> {
+    let cell = {
+        // a poisoned lock only means another thread panicked mid-lookup:
+        // the entries themselves are always whole
+        let mut cache = SECOND_DERIVATIVES.lock().unwrap_or_else(|e| e.into_inner());
+        match cache
+            .iter()
+            .find(|e| e.model == *model && e.margin_q == margin_q && e.gridded == gridded)
+        {
+            Some(e) => e.value.clone(),
+            None => {
+                if cache.len() >= SECOND_DERIVATIVES_KEPT {
+                    cache.remove(0);
+                }
+                let value = Arc::new(OnceLock::new());
+                cache.push(SecondEntry {
+                    model: model.clone(),
+                    margin_q: margin_q.to_vec(),
+                    gridded: gridded.to_vec(),
+                    value: value.clone(),
+                });
+                value
+            }
+        }
+    };
+    cell.get_or_init(|| Arc::new(second_derivatives(model, margin_q, gridded)))
+        .clone()
+}
+
 fn second_derivatives(
     model: &RobotModel,
     margin_q: &[f64],
@@ -488,7 +545,45 @@ pub enum SampledError {
     Diverges,
 }
 
+/// The margin of `q` around the joint limits the slopes hold over, rad: the
+/// segment between the true state (strictly inside the limits: checked) and
+/// the measured one stays within the limits widened by the noise, plus a
+/// little for the rounding.
+fn slope_margin(model: &RobotModel) -> Vec<f64> {
+    let c = &model.controller;
+    c.measurement_error.q.iter().map(|&e| e + 1e-6).collect()
+}
+
+/// Whether the controller samples or measures with noise (then the slopes
+/// of the inverse dynamics enter the bound).
+fn noisy(model: &RobotModel) -> bool {
+    let c = &model.controller;
+    c.sample_time > 0.0
+        || c.measurement_error
+            .q
+            .iter()
+            .chain(&c.measurement_error.qd)
+            .any(|&e| e > 0.0)
+}
+
 impl SampledControl {
+    /// Computes ahead of [`SampledControl::new`] the part of its set-up that
+    /// depends on the model alone — the second derivatives of `H` and `g`
+    /// over the joint limits, by dual numbers over sub-boxes (≈ 0.5 s for the
+    /// PUMA 560) — so a service can do it while it loads its cell table.
+    /// `new` for an equal model then reuses the result (or waits for it if
+    /// it is still being computed). Nothing to do for a model whose
+    /// controller is neither sampled nor noisy.
+    pub fn prepare(model: &RobotModel) {
+        if noisy(model) {
+            let dep = JointDependence::analyse(model);
+            let gridded: Vec<usize> = (0..model.dof())
+                .filter(|&j| dep.joints[j].needs_grid())
+                .collect();
+            second_derivatives_shared(model, &slope_margin(model), &gridded);
+        }
+    }
+
     /// The model for `model`'s controller with the paper's `w_me = H⁻¹ τ_ME`
     /// (rad/s² per joint), `hinv` (`n×n` row-major, `≥ |H⁻¹_jk|` over the
     /// joint limits), a cell table's slopes (see [`DynamicsSlopes::new`]), the
@@ -507,14 +602,8 @@ impl SampledControl {
         // the segment between the true state (strictly inside the limits:
         // checked) and the measured one stays within the limits widened by
         // the noise (plus a little for the rounding)
-        let margin_q: Vec<f64> = c.measurement_error.q.iter().map(|&e| e + 1e-6).collect();
-        let noisy = ts > 0.0
-            || c.measurement_error
-                .q
-                .iter()
-                .chain(&c.measurement_error.qd)
-                .any(|&e| e > 0.0);
-        let slopes = if noisy {
+        let margin_q = slope_margin(model);
+        let slopes = if noisy(model) {
             let mut s = DynamicsSlopes::new(
                 model,
                 &margin_q,
@@ -735,5 +824,41 @@ impl SampledControl {
             return Err(SampledError::Diverges);
         }
         Err(SampledError::Diverges)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_second_derivatives_are_the_computed_ones_and_computed_once() {
+        // a model of its own (another controller noise) so no other test's
+        // entry is found
+        let mut model = RobotModel::puma560();
+        model.controller.measurement_error.q[0] *= 1.5;
+        let gridded = [1usize, 2];
+        let margin = slope_margin(&model);
+        let direct = second_derivatives(&model, &margin, &gridded);
+        let a = second_derivatives_shared(&model, &margin, &gridded);
+        let b = second_derivatives_shared(&model, &margin, &gridded);
+        assert_eq!(*a, direct, "the memo returns exactly what is computed");
+        assert!(Arc::ptr_eq(&a, &b), "computed once");
+        // another margin is another entry
+        let wider: Vec<f64> = margin.iter().map(|m| m * 2.0).collect();
+        let c = second_derivatives_shared(&model, &wider, &gridded);
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(*c, second_derivatives(&model, &wider, &gridded));
+    }
+
+    #[test]
+    fn prepare_leaves_new_with_the_slopes_it_would_compute() {
+        let mut model = RobotModel::puma560();
+        model.controller.measurement_error.qd[0] *= 1.25;
+        let n = model.dof();
+        let fresh = DynamicsSlopes::new(&model, &slope_margin(&model), None);
+        SampledControl::prepare(&model);
+        let s = SampledControl::new(&model, vec![1.0; n], vec![1.0; n * n], None, 1.0, 1e-9);
+        assert_eq!(*s.slopes(), fresh);
     }
 }

@@ -130,6 +130,11 @@ impl Server {
                 let st = state.clone();
                 let loaded = tokio::task::spawn_blocking(move || -> Result<(), String> {
                     let started = Instant::now();
+                    // the verifier's model-only set-up on the compute pool
+                    // while this thread reads the table
+                    let model = st.model.clone();
+                    st.pool
+                        .spawn(move || crate::reach::SampledControl::prepare(&model));
                     let (table, summary) = match table {
                         Some(t) => {
                             t.check_model(&st.model)
