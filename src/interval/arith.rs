@@ -129,25 +129,58 @@ pub fn round_down(x: f64) -> f64 {
 // `next_up`/`next_down` (bit manipulation, well-predicted branches) beat a
 // branch-free `x ± max(|x|·2⁻⁵², tiny)` here: RNEA's dependency chains are
 // latency-bound, and the float version's latency is about twice as long.
+//
+// The common case `TINY < |x| < ∞` is one predictable branch and a step of
+// the bits: for such `x` the neighbour towards `+∞` is `bits + 1` when
+// `x > 0` and `bits − 1` when `x < 0` (the magnitude shrinks), i.e.
+// `bits + (sign ? −1 : 1)`, and it is never within `TINY` of zero (the float
+// below a magnitude `> TINY` is `≥ TINY`). Everything else (zeros, `±TINY`
+// and below, infinities, NaN) takes the reference path below; both give
+// bit-identical results (`round_fast_path_is_the_reference`).
 impl Round for f64 {
     #[inline(always)]
     fn up(self) -> f64 {
-        let y = self.next_up();
-        if y.abs() < TINY {
-            // y ≤ 0 ⇒ 0 ≥ y; 0 < y < TINY ⇒ TINY ≥ y
-            if y <= 0.0 { 0.0 } else { TINY }
+        let a = self.abs();
+        if a > TINY && a < f64::INFINITY {
+            let b = self.to_bits() as i64;
+            f64::from_bits(b.wrapping_add((b >> 63) | 1) as u64)
         } else {
-            y
+            reference_up(self)
         }
     }
     #[inline(always)]
     fn down(self) -> f64 {
-        let y = self.next_down();
-        if y.abs() < TINY {
-            if y >= 0.0 { 0.0 } else { -TINY }
+        let a = self.abs();
+        if a > TINY && a < f64::INFINITY {
+            let b = self.to_bits() as i64;
+            f64::from_bits(b.wrapping_sub((b >> 63) | 1) as u64)
         } else {
-            y
+            reference_down(self)
         }
+    }
+}
+
+/// [`Round::up`] by its definition: `next_up`, then snapped outward to
+/// `0`/[`TINY`] within `TINY` of zero.
+#[inline(never)]
+fn reference_up(x: f64) -> f64 {
+    let y = x.next_up();
+    if y.abs() < TINY {
+        // y ≤ 0 ⇒ 0 ≥ y; 0 < y < TINY ⇒ TINY ≥ y
+        if y <= 0.0 { 0.0 } else { TINY }
+    } else {
+        y
+    }
+}
+
+/// [`Round::down`] by its definition (see [`reference_up`]).
+#[inline(never)]
+fn reference_down(x: f64) -> f64 {
+    let y = x.next_down();
+    if y.abs() < TINY {
+        if y >= 0.0 { 0.0 } else { -TINY }
+    } else {
+        y
     }
 }
 
@@ -597,5 +630,68 @@ impl num_traits::One for Interval {
 impl Default for Interval {
     fn default() -> Self {
         Interval::ZERO
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Round, TINY, reference_down, reference_up};
+
+    /// The fast path of [`Round`] gives bit-identical results to its
+    /// definition (`next_up`/`next_down`, snapped near zero) on every kind
+    /// of float: zeros, `±TINY` and its neighbours, subnormals, powers of two
+    /// (where the ulp changes), the largest finite values, infinities, NaN,
+    /// and a million random bit patterns.
+    #[test]
+    fn round_fast_path_is_the_reference() {
+        let same = |x: f64| {
+            let (u, d) = (x.up(), x.down());
+            let (ru, rd) = (reference_up(x), reference_down(x));
+            assert!(
+                u.to_bits() == ru.to_bits() || (u.is_nan() && ru.is_nan()),
+                "up({x:e}) = {u:e}, reference {ru:e}"
+            );
+            assert!(
+                d.to_bits() == rd.to_bits() || (d.is_nan() && rd.is_nan()),
+                "down({x:e}) = {d:e}, reference {rd:e}"
+            );
+        };
+        let mut special = vec![
+            0.0,
+            f64::MIN_POSITIVE,
+            5e-324,
+            TINY,
+            TINY.next_up(),
+            TINY.next_down(),
+            TINY.next_up().next_up(),
+            1.0,
+            1.0f64.next_down(),
+            2.0,
+            f64::MAX,
+            f64::MAX.next_down(),
+            f64::INFINITY,
+            f64::NAN,
+            f64::from_bits(0x7fff_ffff_ffff_ffff),
+            f64::from_bits(0x7ff0_0000_0000_0001),
+        ];
+        for e in -1074..1024 {
+            let p = 2f64.powi(e);
+            special.extend([p, p.next_up(), p.next_down()]);
+        }
+        for &x in &special {
+            same(x);
+            same(-x);
+        }
+        let mut s = 0x9e37_79b9_7f4a_7c15_u64;
+        for _ in 0..1_000_000 {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            same(f64::from_bits(s));
+            // magnitudes within a factor 2⁸ of TINY
+            let near = f64::from_bits(s % 0x0010_0000_0000_0000 + 0x1ff8_0000_0000_0000);
+            same(near);
+            same(-near);
+        }
     }
 }

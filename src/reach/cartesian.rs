@@ -310,8 +310,6 @@ pub struct Linearization<'g> {
     centers: Vec<V3<Interval>>,
     /// Midpoints and radii of `centers` (for the float supports).
     center_mr: Vec<([f64; 3], [f64; 3])>,
-    /// The link moving each point (`None`: fixed).
-    owners: Vec<Option<usize>>,
     /// Remainder-ball radius of every point, m.
     remainders: Vec<f64>,
     /// Joint axes `z_{i-1}` and points `o_{i-1}` on them.
@@ -387,9 +385,7 @@ impl<'g> Linearization<'g> {
         }
         let mut centers = Vec::with_capacity(geometry.points.len());
         let mut remainders = Vec::with_capacity(geometry.points.len());
-        let mut owners = Vec::with_capacity(geometry.points.len());
         for p in &geometry.points {
-            owners.push(p.link);
             let Some(k) = p.link else {
                 centers.push([Interval::ZERO; 3]);
                 remainders.push(0.0);
@@ -420,7 +416,6 @@ impl<'g> Linearization<'g> {
         Linearization {
             centers,
             center_mr,
-            owners,
             remainders,
             axes,
             axes_mr,
@@ -429,13 +424,28 @@ impl<'g> Linearization<'g> {
         }
     }
 
+    /// The link moving point `e` (`None`: fixed).
+    #[inline]
+    fn owner(&self, e: usize) -> Option<usize> {
+        self.geometry.points[e].link
+    }
+
     /// An upper bound of `max nᵀx` over every point of every link body, for a
     /// direction `n` with `|n| ≤ n_norm`: per point
     /// `nᵀp + Σ_i r_i |(n × z_i)·(p − o_i)| + ρ·|n|` (the support of its
     /// enclosure, since `nᵀ(z × d) = (n × z)·d`), the larger end per link, plus
     /// the capsule radius. NaN-safe: a NaN reads as `+inf`.
     pub fn max_support(&self, n: [f64; 3], n_norm: f64) -> f64 {
-        let mut cache = vec![f64::NAN; self.centers.len()];
+        // the points' supports, each computed once (no allocation for up to
+        // 64 points)
+        let mut stack = [f64::NAN; 64];
+        let mut heap = Vec::new();
+        let cache: &mut [f64] = if self.centers.len() <= stack.len() {
+            &mut stack[..self.centers.len()]
+        } else {
+            heap.resize(self.centers.len(), f64::NAN);
+            &mut heap
+        };
         let mut best = f64::NEG_INFINITY;
         for caps in &self.geometry.links {
             for c in &caps.capsules {
@@ -484,7 +494,7 @@ impl<'g> Linearization<'g> {
                 na[0] * x[1] + na[1] * x[0],
             ]
         };
-        if let Some(k) = self.owners[e] {
+        if let Some(k) = self.owner(e) {
             for i in 0..=k {
                 let ri = self.r[i];
                 if ri <= 0.0 {
@@ -536,11 +546,11 @@ impl<'g> Linearization<'g> {
         let point_support: Vec<f64> = self
             .centers
             .iter()
-            .zip(&self.owners)
+            .enumerate()
             .zip(&self.remainders)
-            .map(|((p, owner), &rho)| {
+            .map(|((e, p), &rho)| {
                 let mut h = idot(&ni, p);
-                if let Some(k) = *owner {
+                if let Some(k) = self.owner(e) {
                     for i in 0..=k {
                         if self.r[i] > 0.0 {
                             let (ui, uo) = &u[i];
@@ -572,7 +582,7 @@ impl<'g> Linearization<'g> {
 
     fn point_enclosure(&self, e: usize) -> PointEnclosure {
         let p = self.centers[e];
-        let gens = match self.owners[e] {
+        let gens = match self.owner(e) {
             None => Vec::new(),
             Some(k) => (0..=k)
                 .filter(|&i| self.r[i] > 0.0)
@@ -593,7 +603,7 @@ impl<'g> Linearization<'g> {
     /// The enclosure of frame `k`'s origin (`O_k`, carried by link `k`) over
     /// the box; `None` past the last frame.
     pub fn origin(&self, k: usize) -> Option<PointEnclosure> {
-        (k + 1 < self.centers.len() && self.owners[k + 1] == Some(k))
+        (k + 1 < self.centers.len() && self.owner(k + 1) == Some(k))
             .then(|| self.point_enclosure(k + 1))
     }
 
@@ -804,7 +814,7 @@ mod tests {
                             let p = lin.centers[e].map(|x| Interval::point(pick(x, &mut seed)));
                             let ni = n.map(Interval::point);
                             let mut h = idot(&ni, &p);
-                            if let Some(k) = lin.owners[e] {
+                            if let Some(k) = lin.owner(e) {
                                 for i in 0..=k {
                                     let (z, o) = axes[i];
                                     let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];

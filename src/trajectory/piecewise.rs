@@ -1094,6 +1094,13 @@ impl Timeline {
     /// the window only. Together they cover every instant of `[ta, tb]` that
     /// lies in the trajectory; times past the end get the end state.
     pub fn piece_ranges(&self, ta: f64, tb: f64) -> Vec<StateRanges> {
+        self.piece_ranges_of(ta, tb, [true; 3])
+    }
+
+    /// [`Timeline::piece_ranges`] of the derivatives `want = [q, qd, qdd]`
+    /// only; the others are left empty (the Bernstein ranges are most of the
+    /// cost, and the velocity checks need `qd` alone).
+    pub fn piece_ranges_of(&self, ta: f64, tb: f64, want: [bool; 3]) -> Vec<StateRanges> {
         let first = self
             .starts
             .partition_point(|s| s.hi() < ta)
@@ -1115,20 +1122,23 @@ impl Timeline {
             if lo > hi {
                 continue;
             }
-            out.push(self.ranges(i, lo, hi));
+            out.push(self.ranges(i, lo, hi, want));
         }
         if out.is_empty() {
             let last = self.traj.pieces.len() - 1;
             let d = self.traj.pieces[last].duration;
-            out.push(self.ranges(last, d, d));
+            out.push(self.ranges(last, d, d, want));
         }
         out
     }
 
     /// The ranges of piece `i` over its local times `[lo, hi]` (s), as
-    /// [`Piece::derivative_ranges`] gives them.
-    fn ranges(&self, i: usize, lo: f64, hi: f64) -> StateRanges {
+    /// [`Piece::derivative_ranges`] gives them, of the derivatives in `want`.
+    fn ranges(&self, i: usize, lo: f64, hi: f64, want: [bool; 3]) -> StateRanges {
         let order = |k: usize| -> Vec<Interval> {
+            if !want[k] {
+                return Vec::new();
+            }
             self.polys[i]
                 .iter()
                 .map(|p| p.derivative_range(k, lo, hi))

@@ -734,6 +734,15 @@ struct CandidateCheck<'a> {
     data: Data<Interval>,
 }
 
+/// The parts of one joint's error bounds over a span that do not depend on
+/// where it starts ([`CandidateCheck::error_parts`]).
+struct ErrorParts {
+    /// The hull of the homogeneous bounds.
+    hom: ErrorInterval,
+    /// The input part plus the uniform slack, per direction.
+    input: [Interval; DIRECTIONS],
+}
+
 /// The first phase of a candidate: its own motion (committed + candidate).
 struct Prefix {
     /// `committed ++ candidate` (or the committed alone), parsed.
@@ -751,17 +760,54 @@ impl<'a> CandidateCheck<'a> {
     /// The error bounds of joint `j` over the span of intervals `k .. k + count`.
     fn error(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorInterval {
         let v = self.ver;
-        let jr = &v.reach.joints[j];
-        let mut h = v.hom(self.r, j, k);
-        for kk in k + 1..k + count {
-            h = h.hull(&v.hom(self.r, j, kk));
-        }
+        let parts = self.error_parts(track, j, k, count);
         let last = k + count - 1;
         let (t0, t1) = (v.interval_times(k).0, v.interval_times(last).1);
+        self.finish_error(track, j, &parts, t0, t1)
+    }
+
+    /// The parts of joint `j`'s error bounds over the span `k .. k + count`
+    /// that do not depend on where the span starts: the hull of the
+    /// homogeneous bounds, and the input part (which grows with `k`: the last
+    /// interval's bounds the span) plus the uniform slack.
+    fn error_parts(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorParts {
+        let v = self.ver;
+        let jr = &v.reach.joints[j];
+        let last = k + count - 1;
+        ErrorParts {
+            hom: self.hom_hull(j, k, k + count),
+            input: std::array::from_fn(|d| {
+                Interval::point(jr.input(last, d, &track.phases[j]))
+                    + Interval::point(track.slack[j][d])
+            }),
+        }
+    }
+
+    /// The hull of joint `j`'s homogeneous bounds over the intervals `from..to`
+    /// (`from < to`).
+    fn hom_hull(&self, j: usize, from: usize, to: usize) -> ErrorInterval {
+        let v = self.ver;
+        let mut h = v.hom(self.r, j, from);
+        for kk in from + 1..to {
+            h = h.hull(&v.hom(self.r, j, kk));
+        }
+        h
+    }
+
+    /// Joint `j`'s error bounds from `parts` over a span from `t0` to `t1`
+    /// (s): the homogeneous hull inflated by the input part, the slack and
+    /// the pulses of the joins before `t1` (each bounded from `t0` on).
+    fn finish_error(
+        &self,
+        track: &Track<'_>,
+        j: usize,
+        parts: &ErrorParts,
+        t0: f64,
+        t1: f64,
+    ) -> ErrorInterval {
+        let jr = &self.ver.reach.joints[j];
         let by: [f64; DIRECTIONS] = std::array::from_fn(|d| {
-            // the input part grows with k: the last interval's bounds the span
-            let mut s = Interval::point(jr.input(last, d, &track.phases[j]))
-                + Interval::point(track.slack[j][d]);
+            let mut s = parts.input[d];
             for p in &track.pulses {
                 if t1 < p.t_lo {
                     continue;
@@ -770,13 +816,51 @@ impl<'a> CandidateCheck<'a> {
             }
             s.hi()
         });
-        h.inflate(by)
+        parts.hom.inflate(by)
     }
 
-    /// The error bounds of every joint over the span of intervals `k .. k + count`.
-    fn errors(&self, track: &Track<'_>, k: usize, count: usize) -> Vec<ErrorInterval> {
-        (0..self.ver.model.dof())
-            .map(|j| self.error(track, j, k, count))
+    /// The error bounds of every joint over `span` (each as
+    /// [`CandidateCheck::error`]) and their parts, for
+    /// [`CandidateCheck::back_errors`].
+    fn span_errors(&self, track: &Track<'_>, span: &Span) -> (Vec<ErrorInterval>, Vec<ErrorParts>) {
+        let v = self.ver;
+        let n = v.model.dof();
+        let last = span.k + span.count - 1;
+        let (t0, t1) = (v.interval_times(span.k).0, v.interval_times(last).1);
+        let parts: Vec<ErrorParts> = (0..n)
+            .map(|j| self.error_parts(track, j, span.k, span.count))
+            .collect();
+        let errs = (0..n)
+            .map(|j| self.finish_error(track, j, &parts[j], t0, t1))
+            .collect();
+        (errs, parts)
+    }
+
+    /// The error bounds of every joint over the intervals
+    /// `kb .. span.k + span.count` (`kb < span.k`) from the span's `parts`:
+    /// equal to [`CandidateCheck::error`] over them (the same last interval,
+    /// so the same input part; the homogeneous hull widened by the intervals
+    /// before the span, the pulses bounded from `kb` on).
+    fn back_errors(
+        &self,
+        track: &Track<'_>,
+        span: &Span,
+        kb: usize,
+        parts: &[ErrorParts],
+    ) -> Vec<ErrorInterval> {
+        let v = self.ver;
+        let last = span.k + span.count - 1;
+        let (tb, t1) = (v.interval_times(kb).0, v.interval_times(last).1);
+        parts
+            .iter()
+            .enumerate()
+            .map(|(j, p)| {
+                let wide = ErrorParts {
+                    hom: p.hom.hull(&self.hom_hull(j, kb, span.k)),
+                    input: p.input,
+                };
+                self.finish_error(track, j, &wide, tb, t1)
+            })
             .collect()
     }
 
@@ -795,7 +879,7 @@ impl<'a> CandidateCheck<'a> {
         self.r.check_deadline()?;
         let v = self.ver;
         let span = v.span(k, count);
-        let errs = self.errors(track, k, count);
+        let (errs, parts) = self.span_errors(track, &span);
         let (q, qd) = self.true_state(track, &span, &errs);
         let v_stat = v.config.stationary_speed;
         debug_assert!(
@@ -813,7 +897,11 @@ impl<'a> CandidateCheck<'a> {
         // violation is bisected, and its torques are not needed
         let need_torque =
             want.torque && limit != Some(Reason::JointLimit) && (count == 1 || violation.is_none());
-        let held = (need_torque || want.sets).then(|| self.held_inputs(track, &span, &errs));
+        let held = (need_torque || want.sets).then(|| {
+            let kb = self.reach_back(&span);
+            let back = (kb < span.k).then(|| self.back_errors(track, &span, kb, &parts));
+            self.held_inputs(track, &span, back.as_deref().unwrap_or(&errs))
+        });
         let mut torque = None;
         if let Some(held) = held.as_ref().filter(|_| need_torque) {
             let check = self.held_torque(held)?;
@@ -850,7 +938,7 @@ impl<'a> CandidateCheck<'a> {
         let mut qd = vec![Interval::ZERO; n];
         for (p, des) in track
             .timeline
-            .piece_ranges(span.t0, span.t1)
+            .piece_ranges_of(span.t0, span.t1, [true, true, false])
             .iter()
             .enumerate()
         {
@@ -905,36 +993,38 @@ impl<'a> CandidateCheck<'a> {
             .clearance(t1, |dir, norm| lin.max_support(dir, norm))
     }
 
-    /// The inputs the drive may hold during `span`. The torque applied in
-    /// `[t0, t1]` was computed at a sample in `[t0 − T_s, t1]` from the
-    /// measured state and the desired acceleration then: the error bounds
-    /// reach back one sample time (whole intervals, `errs` when that is the
-    /// span itself), the true state is widened by the measurement noise, and
-    /// `ν = q̈_des + feedback` is widened by the noise's share of the feedback
-    /// (and the integrator's drift), per trajectory piece active then.
-    fn held_inputs(&self, track: &Track<'_>, span: &Span, errs: &[ErrorInterval]) -> HeldInputs {
+    /// The first interval the held inputs of `span` reach back to: the
+    /// torque applied in `[t0, t1]` was computed at a sample in
+    /// `[t0 − T_s, t1]` (whole intervals).
+    fn reach_back(&self, span: &Span) -> usize {
         let v = self.ver;
-        let n = v.model.dof();
-        let ctl = &v.model.controller;
-        let ts = ctl.sample_time;
+        let ts = v.model.controller.sample_time;
         let back = if ts > 0.0 {
             (ts / v.config.time_step).ceil() as usize
         } else {
             0
         };
-        let kb = span.k.saturating_sub(back);
-        let (tb, _) = v.interval_times(kb);
+        span.k.saturating_sub(back)
+    }
+
+    /// The inputs the drive may hold during `span`. The torque applied in
+    /// `[t0, t1]` was computed at a sample in `[t0 − T_s, t1]` from the
+    /// measured state and the desired acceleration then: the error bounds
+    /// `werrs` reach back one sample time (over the intervals from
+    /// [`CandidateCheck::reach_back`] to the span's end), the true state is
+    /// widened by the measurement noise, and `ν = q̈_des + feedback` is
+    /// widened by the noise's share of the feedback (and the integrator's
+    /// drift), per trajectory piece active then.
+    fn held_inputs(&self, track: &Track<'_>, span: &Span, werrs: &[ErrorInterval]) -> HeldInputs {
+        let v = self.ver;
+        let n = v.model.dof();
+        let ctl = &v.model.controller;
+        let ts = ctl.sample_time;
+        let (tb, _) = v.interval_times(self.reach_back(span));
         let ta = if ts > 0.0 {
             (span.t0 - ts).max(tb).max(0.0)
         } else {
             span.t0
-        };
-        let reached;
-        let werrs = if kb == span.k {
-            errs
-        } else {
-            reached = self.errors(track, kb, span.k + span.count - kb);
-            &reached
         };
         let mut qs = vec![Interval::ZERO; n];
         let mut qds = vec![Interval::ZERO; n];
@@ -1056,11 +1146,10 @@ impl<'a> CandidateCheck<'a> {
             return false;
         }
         let v_stat = v.config.stationary_speed;
-        track.timeline.piece_ranges(t0, t1).iter().all(|des| {
-            (0..v.model.dof()).all(|j| {
-                let ed = self.error(track, j, k, 1).ed;
-                (des.qd[j] - ed).mag() <= v_stat
-            })
+        let ranges = track.timeline.piece_ranges_of(t0, t1, [false, true, false]);
+        (0..v.model.dof()).all(|j| {
+            let ed = self.error(track, j, k, 1).ed;
+            ranges.iter().all(|des| (des.qd[j] - ed).mag() <= v_stat)
         })
     }
 
