@@ -7,8 +7,6 @@
 
 mod common;
 
-use std::time::Duration;
-
 use common::scenario::{curtain_x, master, request_along};
 use common::service::{TestServer, config, start};
 use reachguard::service::proto::v1 as pb;
@@ -547,17 +545,41 @@ async fn a_missed_deadline_is_504_and_deadline_exceeded_never_a_verdict() {
     assert_eq!(err.code(), tonic::Code::DeadlineExceeded, "{err:?}");
     drop(s);
 
-    // the client's grpc-timeout shortens a generous configured deadline
+    // the client's grpc-timeout shortens a generous configured deadline.
+    // Sent as a raw HTTP/2 gRPC call: tonic's client enforces the same
+    // header itself and may give up ("Timeout expired") before the server's
+    // answer arrives, which would test the client, not the service. The
+    // server's error comes trailers-only: `grpc-status` in the headers.
     let s = start(config(&["server.deadline_ms=60000"])).await;
-    let mut client = grpc(&s).await;
-    let mut r = tonic::Request::new(pb::VerifyRequest::from(&req));
-    r.set_timeout(Duration::from_millis(3));
-    let err = client.verify(r).await.unwrap_err();
-    assert!(
-        matches!(err.code(), tonic::Code::DeadlineExceeded),
-        "{err:?}"
+    let message = prost::Message::encode_to_vec(&pb::VerifyRequest::from(&req));
+    let mut frame = vec![0u8];
+    frame.extend_from_slice(&(message.len() as u32).to_be_bytes());
+    frame.extend_from_slice(&message);
+    let h2 = reqwest::Client::builder()
+        .http2_prior_knowledge()
+        .build()
+        .unwrap();
+    let r = h2
+        .post(s.url("/reachguard.v1.Verifier/Verify"))
+        .header("content-type", "application/grpc")
+        .header("te", "trailers")
+        .header("grpc-timeout", "3m")
+        .body(frame)
+        .send()
+        .await
+        .unwrap();
+    let status = r
+        .headers()
+        .get("grpc-status")
+        .map(|v| v.to_str().unwrap().to_string());
+    assert_eq!(
+        status.as_deref(),
+        Some("4"),
+        "DEADLINE_EXCEEDED (4) from the service; headers {:?}",
+        r.headers()
     );
     // and without it the same request is verified
+    let mut client = grpc(&s).await;
     client.verify(pb::VerifyRequest::from(&req)).await.unwrap();
 }
 
