@@ -119,6 +119,9 @@ struct RecordMixArgs {
     /// Directory for the mix files (`near-4.jsonl`, …).
     #[arg(long)]
     out: String,
+    /// Only the first N trajectories of each variant (default: all).
+    #[arg(long)]
+    trajectories: Option<usize>,
 }
 
 /// Which service: started in-process on loopback, or a running one at an
@@ -716,7 +719,10 @@ fn record_mix(rt: &tokio::runtime::Runtime, a: RecordMixArgs) -> Result<ExitCode
                 patience_s: 10.0,
                 trace: false,
             };
-            let all = TrajectorySpec::all(scenario);
+            let mut all = TrajectorySpec::all(scenario);
+            if let Some(n) = a.trajectories {
+                all.truncate(n);
+            }
             let label = format!("{variant}/{}", r.name);
             for (i, spec) in all.iter().enumerate() {
                 progress(&label, i, all.len(), started);

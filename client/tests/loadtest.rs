@@ -2,8 +2,9 @@
 //! service (started in-process on 127.0.0.1:0, its table built in a
 //! temporary directory) over all three transports, open and closed loop, a
 //! few seconds each with a loose bound, so the tool keeps working; its
-//! verdicts must be the ones recorded in the mix; and bad options are
-//! refused, naming the option, before any load is sent.
+//! verdicts must be the ones recorded in the mix; `record-mix` records a
+//! mix the load test takes; and bad options are refused, naming the
+//! option, before any load is sent.
 
 use std::process::Command;
 use std::time::Duration;
@@ -108,6 +109,68 @@ fn the_load_test_drives_every_transport_and_checks_its_p99() {
     assert_eq!(run["completed"], run["sent"], "{run}");
     assert_eq!(run["verdicts_differing"], 0, "{run}");
     assert_eq!(report["mix"], serde_json::json!({"near-4": 32}));
+
+    // record-mix on two trajectories: files per class whose every line
+    // obeys its class's rule, and the load test takes them as its mix
+    let mix = dir.join("mix");
+    let out = sim()
+        .args([
+            "record-mix",
+            "--addr",
+            &addr,
+            "--trajectories",
+            "2",
+            "--per-class",
+            "4",
+            "--out",
+        ])
+        .arg(&mix)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("requests recorded; by class:"), "{stderr}");
+    let mut lines = 0;
+    for class in reachguard_sim::loadtest::CLASSES {
+        for n in reachguard_sim::loadtest::CANDIDATE_COUNTS {
+            let name = format!("{class}-{n}");
+            let text = std::fs::read_to_string(mix.join(format!("{name}.jsonl"))).unwrap();
+            assert!(text.starts_with(&format!("# {name}: ")), "{text}");
+            let items = reachguard_sim::loadtest::parse_mix(&text, &name).unwrap();
+            assert!(items.len() <= 4, "{name}: {} kept", items.len());
+            for line in text.lines().filter(|l| l.starts_with('{')) {
+                let r: reachguard_sim::loadtest::Recorded = serde_json::from_str(line).unwrap();
+                assert_eq!(
+                    reachguard_sim::loadtest::classify(&r).as_deref(),
+                    Some(name.as_str())
+                );
+            }
+            lines += items.len();
+        }
+    }
+    assert!(
+        lines >= 8,
+        "two trajectories give requests of several classes: {lines}"
+    );
+    let out = sim()
+        .args([
+            "loadtest",
+            "--addr",
+            &addr,
+            "--closed",
+            "--controllers",
+            "1",
+        ])
+        .args(["--duration", "0.5", "--warmup", "0", "--mix"])
+        .arg(&mix)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("| gRPC stream | closed, 1 ctl |"));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
