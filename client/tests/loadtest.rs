@@ -15,6 +15,23 @@ fn sim() -> Command {
     Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
 }
 
+/// `reachguard-sim loadtest --addr ADDR ARGS… --json JSON`: exit code,
+/// stdout, stderr.
+fn loadtest(addr: &str, args: &[&str], json: &std::path::Path) -> (Option<i32>, String, String) {
+    let out = sim()
+        .args(["loadtest", "--addr", addr])
+        .args(args)
+        .arg("--json")
+        .arg(json)
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
 fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -36,23 +53,24 @@ fn the_load_test_drives_every_transport_and_checks_its_p99() {
 
     // open loop, every transport, a loose p99 bound
     let open = dir.join("open.json");
-    let out = sim()
-        .args([
-            "loadtest",
-            "--addr",
-            &addr,
+    let (code, stdout, stderr) = loadtest(
+        &addr,
+        &[
             "--transport",
             "stream,unary,rest",
-        ])
-        .args(["--rate", "40", "--duration", "2", "--warmup", "0.3"])
-        .args(["--check-p99", "2000", "--json"])
-        .arg(&open)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{stderr}");
+            "--rate",
+            "40",
+            "--duration",
+            "2",
+            "--warmup",
+            "0.3",
+            "--check-p99",
+            "2000",
+        ],
+        &open,
+    );
+    assert_eq!(code, Some(0), "{stderr}");
     assert!(stderr.contains("check passed"), "{stderr}");
-    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains("| gRPC stream | open 40/s, 4 ctl |"),
         "{stdout}"
@@ -83,22 +101,24 @@ fn the_load_test_drives_every_transport_and_checks_its_p99() {
 
     // closed loop on streams, one class; a p99 bound nobody meets fails
     let closed = dir.join("closed.json");
-    let out = sim()
-        .args([
-            "loadtest",
-            "--addr",
-            &addr,
+    let (code, _, stderr) = loadtest(
+        &addr,
+        &[
             "--closed",
             "--controllers",
             "2",
-        ])
-        .args(["--duration", "1", "--warmup", "0.2", "--only", "near-4"])
-        .args(["--check-p99", "0.001", "--json"])
-        .arg(&closed)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(3), "{stderr}");
+            "--duration",
+            "1",
+            "--warmup",
+            "0.2",
+            "--only",
+            "near-4",
+            "--check-p99",
+            "0.001",
+        ],
+        &closed,
+    );
+    assert_eq!(code, Some(3), "{stderr}");
     assert!(
         stderr.contains("check failed: gRPC stream (closed, 2 ctl): p99"),
         "{stderr}"
