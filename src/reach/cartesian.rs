@@ -27,7 +27,7 @@
 
 use crate::interval::{Interval, round_up};
 use crate::robot::spatial::{Transform, V3};
-use crate::robot::{Data, RobotModel, forward_kinematics};
+use crate::robot::{Data, MAX_DOF, RobotModel, forward_kinematics};
 use crate::zonotope::{Zonotope, ZonotopeError};
 use nalgebra::Vector3;
 
@@ -306,9 +306,8 @@ fn idot(a: &V3<Interval>, b: &V3<Interval>) -> Interval {
 /// the per-link enclosures (the `sets` of a response).
 #[derive(Clone, Debug)]
 pub struct Linearization<'g> {
-    /// `p(c)` of every point.
-    centers: Vec<V3<Interval>>,
-    /// Midpoints and radii of `centers` (for the float supports).
+    /// `p(c)` of every point in midpoint–radius form, `p(c) ∈ p̂ ± r_p`
+    /// componentwise ([`point_center`]).
     center_mr: Vec<([f64; 3], [f64; 3])>,
     /// Remainder-ball radius of every point, m.
     remainders: Vec<f64>,
@@ -332,9 +331,77 @@ struct AxisMidRad {
     o_rad: [f64; 3],
 }
 
+#[cfg(test)]
 fn mid_rad3(v: &V3<Interval>) -> ([f64; 3], [f64; 3]) {
     let (a, b, c) = (v[0].mid_rad(), v[1].mid_rad(), v[2].mid_rad());
     ([a.0, b.0, c.0], [a.1, b.1, c.1])
+}
+
+/// A frame of the interval kinematics in midpoint–radius form:
+/// `R ∈ R̂ ± R_r`, `o ∈ ô ± o_r` componentwise.
+#[derive(Clone, Copy, Debug, Default)]
+struct FrameMidRad {
+    rot: [[f64; 3]; 3],
+    rot_rad: [[f64; 3]; 3],
+    pos: [f64; 3],
+    pos_rad: [f64; 3],
+}
+
+impl FrameMidRad {
+    fn new(f: &Transform<Interval>) -> Self {
+        let mut m = FrameMidRad::default();
+        for c in 0..3 {
+            for b in 0..3 {
+                (m.rot[c][b], m.rot_rad[c][b]) = f.rot[c][b].mid_rad();
+            }
+            (m.pos[c], m.pos_rad[c]) = f.pos[c].mid_rad();
+        }
+        m
+    }
+
+    /// The joint axis of this frame (its `z`) and its origin.
+    fn axis(&self) -> AxisMidRad {
+        AxisMidRad {
+            z: std::array::from_fn(|c| self.rot[c][2]),
+            z_rad: std::array::from_fn(|c| self.rot_rad[c][2]),
+            o: self.pos,
+            o_rad: self.pos_rad,
+        }
+    }
+
+    /// `F x` for a point `x` fixed in this frame, in midpoint–radius form:
+    /// `p̂ = R̂x + ô` in round-to-nearest and
+    /// `r_p = R_r|x| + o_r + γ(|R̂||x| + |ô| + R_r|x| + o_r)`, one widening
+    /// ([`SUPPORT_ERR`] ≥ `2γ₄` covers the four roundings of each float sum,
+    /// the `TINY`s underflow). A frame origin (`x = 0`) is the position.
+    fn point(&self, x: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        if x == [0.0; 3] {
+            return (self.pos, self.pos_rad);
+        }
+        let mut p = [0.0; 3];
+        let mut p_rad = [0.0; 3];
+        for c in 0..3 {
+            let mut centre = self.pos[c];
+            let mut abs = self.pos[c].abs();
+            let mut rad = self.pos_rad[c];
+            for b in 0..3 {
+                let m = self.rot[c][b] * x[b];
+                centre += m;
+                abs += m.abs();
+                rad += self.rot_rad[c][b] * x[b].abs();
+            }
+            p[c] = centre;
+            p_rad[c] = round_up(rad + (abs + rad) * SUPPORT_ERR + 64.0 * crate::interval::TINY);
+        }
+        (p, p_rad)
+    }
+}
+
+/// An upper bound of the exact value of a float sum of at most
+/// `3 MAX_DOF + 3` roundings of non-negative products (the remainder radius
+/// `½ Σ_m L_m t_m`): `ρ (1 + 2⁻⁴⁷)` plus the underflow, rounded up.
+fn remainder_bound(rho: f64) -> f64 {
+    round_up(rho + rho * SUPPORT_ERR + 64.0 * crate::interval::TINY)
 }
 
 /// The relative widening of the float supports, `2⁻⁴⁷`: at least `2γ₂₇`,
@@ -374,47 +441,46 @@ impl<'g> Linearization<'g> {
                 }
             })
             .collect();
+        let frames_mr: Vec<FrameMidRad> = frames.iter().map(FrameMidRad::new).collect();
+        let axes_mr = (0..n)
+            .map(|i| {
+                if i == 0 {
+                    AxisMidRad {
+                        z: [0.0, 0.0, 1.0],
+                        z_rad: [0.0; 3],
+                        o: [0.0; 3],
+                        o_rad: [0.0; 3],
+                    }
+                } else {
+                    frames_mr[i - 1].axis()
+                }
+            })
+            .collect();
         // t_m = r_m (r_m + 2 S_m) with S_m = Σ_{i<m} r_i, so that
-        // Σ_{i,j≤k} r_i r_j L_{max(i,j)} = Σ_{m≤k} L_m t_m
-        let mut t = Vec::with_capacity(n);
-        let mut prefix = Interval::ZERO;
-        for &ri in &r {
-            let rm = Interval::point(ri);
-            t.push(rm * (rm + prefix * Interval::point(2.0)));
+        // Σ_{i,j≤k} r_i r_j L_{max(i,j)} = Σ_{m≤k} L_m t_m: float sums of
+        // non-negative terms, widened once per point (`remainder_bound`)
+        let mut t = [0.0; MAX_DOF];
+        let mut prefix = 0.0;
+        for (tm, &rm) in t.iter_mut().zip(&r) {
+            *tm = rm * (rm + 2.0 * prefix);
             prefix += rm;
         }
-        let mut centers = Vec::with_capacity(geometry.points.len());
+        let mut center_mr = Vec::with_capacity(geometry.points.len());
         let mut remainders = Vec::with_capacity(geometry.points.len());
         for p in &geometry.points {
             let Some(k) = p.link else {
-                centers.push([Interval::ZERO; 3]);
+                center_mr.push(([0.0; 3], [0.0; 3]));
                 remainders.push(0.0);
                 continue;
             };
-            let f = &frames[k];
-            centers.push(if p.x == [0.0; 3] {
-                f.pos
-            } else {
-                f.apply(p.x.map(Interval::point))
-            });
-            let mut rho = Interval::ZERO;
+            center_mr.push(frames_mr[k].point(p.x));
+            let mut rho = 0.0;
             for m in 0..=k {
-                if r[m] > 0.0 {
-                    rho += Interval::point(p.dist[m]) * t[m];
-                }
+                rho += p.dist[m] * t[m];
             }
-            remainders.push((rho * Interval::point(0.5)).hi());
+            remainders.push(remainder_bound(0.5 * rho));
         }
-        let center_mr = centers.iter().map(mid_rad3).collect();
-        let axes_mr = axes
-            .iter()
-            .map(|(z, o)| {
-                let ((z, z_rad), (o, o_rad)) = (mid_rad3(z), mid_rad3(o));
-                AxisMidRad { z, z_rad, o, o_rad }
-            })
-            .collect();
         Linearization {
-            centers,
             center_mr,
             remainders,
             axes,
@@ -440,10 +506,11 @@ impl<'g> Linearization<'g> {
         // 64 points)
         let mut stack = [f64::NAN; 64];
         let mut heap = Vec::new();
-        let cache: &mut [f64] = if self.centers.len() <= stack.len() {
-            &mut stack[..self.centers.len()]
+        let points = self.center_mr.len();
+        let cache: &mut [f64] = if points <= stack.len() {
+            &mut stack[..points]
         } else {
-            heap.resize(self.centers.len(), f64::NAN);
+            heap.resize(points, f64::NAN);
             &mut heap
         };
         let mut best = f64::NEG_INFINITY;
@@ -543,12 +610,10 @@ impl<'g> Linearization<'g> {
                 (u, uo)
             })
             .collect();
-        let point_support: Vec<f64> = self
-            .centers
-            .iter()
-            .enumerate()
+        let point_support: Vec<f64> = (0..self.center_mr.len())
             .zip(&self.remainders)
-            .map(|((e, p), &rho)| {
+            .map(|(e, &rho)| {
+                let p = &self.center(e);
                 let mut h = idot(&ni, p);
                 if let Some(k) = self.owner(e) {
                     for i in 0..=k {
@@ -580,8 +645,14 @@ impl<'g> Linearization<'g> {
             .fold(f64::NEG_INFINITY, max_nan_up)
     }
 
+    /// `p(c)` of point `e` as intervals (from its midpoint–radius form).
+    fn center(&self, e: usize) -> V3<Interval> {
+        let (m, r) = &self.center_mr[e];
+        std::array::from_fn(|c| Interval::point(m[c]).inflate(r[c]))
+    }
+
     fn point_enclosure(&self, e: usize) -> PointEnclosure {
-        let p = self.centers[e];
+        let p = self.center(e);
         let gens = match self.owner(e) {
             None => Vec::new(),
             Some(k) => (0..=k)
@@ -603,7 +674,7 @@ impl<'g> Linearization<'g> {
     /// The enclosure of frame `k`'s origin (`O_k`, carried by link `k`) over
     /// the box; `None` past the last frame.
     pub fn origin(&self, k: usize) -> Option<PointEnclosure> {
-        (k + 1 < self.centers.len() && self.owner(k + 1) == Some(k))
+        (k + 1 < self.center_mr.len() && self.owner(k + 1) == Some(k))
             .then(|| self.point_enclosure(k + 1))
     }
 
@@ -737,6 +808,78 @@ mod tests {
         }
     }
 
+    /// The float centres and remainder radii contain the outward-rounded
+    /// interval evaluation of the same formulas (`F(c) x` by the interval
+    /// kinematics, `½ Σ_m L_m t_m` in intervals), so they bound the exact
+    /// values, and are as tight to rounding; over random boxes of every
+    /// width, including points and boxes reaching the joint limits.
+    #[test]
+    fn float_centres_and_remainders_enclose_the_interval_reference() {
+        let model = RobotModel::puma560();
+        let geo = CartesianModel::new(&model);
+        let mut data = Data::<Interval>::new(&model);
+        let mut seed = 0xc0ffee_u64;
+        for round in 0..3000 {
+            let w = [0.0, 1e-9, 1e-4, 0.01, 0.2, 1.5][round % 6];
+            let q: Vec<Interval> = model
+                .links
+                .iter()
+                .map(|l| {
+                    let a = l.limits.q_min
+                        + xorshift(&mut seed) * (l.limits.q_max - l.limits.q_min - w);
+                    Interval::new(a, a + w * xorshift(&mut seed)).unwrap()
+                })
+                .collect();
+            let lin = Linearization::new(&model, &geo, &mut data, &q);
+            let (c, r): (Vec<Interval>, Vec<f64>) = q
+                .iter()
+                .map(|x| (Interval::point(x.mid()), x.rad()))
+                .unzip();
+            let frames = forward_kinematics(&model, &mut data, &c).to_vec();
+            let mut t = Vec::new();
+            let mut prefix = Interval::ZERO;
+            for &ri in &r {
+                let rm = Interval::point(ri);
+                t.push(rm * (rm + prefix * Interval::point(2.0)));
+                prefix += rm;
+            }
+            for (e, p) in geo.points.iter().enumerate() {
+                let Some(k) = p.link else { continue };
+                let f = &frames[k];
+                let reference = if p.x == [0.0; 3] {
+                    f.pos
+                } else {
+                    f.apply(p.x.map(Interval::point))
+                };
+                let (m, rad) = lin.center_mr[e];
+                for a in 0..3 {
+                    let (lo, hi) = (reference[a].lo(), reference[a].hi());
+                    assert!(
+                        m[a] - rad[a] <= lo && hi <= m[a] + rad[a],
+                        "point {e} axis {a}: {m:?} ± {rad:?} misses {:?}",
+                        reference[a]
+                    );
+                    assert!(
+                        rad[a] <= reference[a].rad() + 1e-13 * (1.0 + m[a].abs()),
+                        "point {e} axis {a}: radius {} vs interval {}",
+                        rad[a],
+                        reference[a].rad()
+                    );
+                }
+                let mut rho = Interval::ZERO;
+                for m in 0..=k {
+                    rho += Interval::point(p.dist[m]) * t[m];
+                }
+                let exact = (rho * Interval::point(0.5)).hi();
+                let got = lin.remainders[e];
+                assert!(
+                    exact <= got && got <= exact * (1.0 + 1e-12) + 1e-150,
+                    "point {e}: remainder {got} vs interval {exact}"
+                );
+            }
+        }
+    }
+
     /// With every centre and axis widened to intervals of radius up to 1 mm
     /// (so that the radius terms `B_i` matter), the float support bounds the
     /// exact value of `nᵀp + Σ r_i |(n × z_i)·(p − o_i)| + ρ|n|` at random
@@ -764,14 +907,15 @@ mod tests {
                     *x = Interval::new(x.lo() - r, x.hi() + r).unwrap();
                 }
             };
-            for p in lin.centers.iter_mut() {
-                widen(p, &mut seed);
+            for (_, rad) in lin.center_mr.iter_mut() {
+                for r in rad.iter_mut() {
+                    *r += 1e-3 * xorshift(&mut seed);
+                }
             }
             for (z, o) in lin.axes.iter_mut() {
                 widen(z, &mut seed);
                 widen(o, &mut seed);
             }
-            lin.center_mr = lin.centers.iter().map(mid_rad3).collect();
             lin.axes_mr = lin
                 .axes
                 .iter()
@@ -811,7 +955,7 @@ mod tests {
                 for caps in &geo.links {
                     for c in &caps.capsules {
                         for &e in &c.ends {
-                            let p = lin.centers[e].map(|x| Interval::point(pick(x, &mut seed)));
+                            let p = lin.center(e).map(|x| Interval::point(pick(x, &mut seed)));
                             let ni = n.map(Interval::point);
                             let mut h = idot(&ni, &p);
                             if let Some(k) = lin.owner(e) {

@@ -180,7 +180,50 @@ impl InputTable {
     /// so over `τ` it is at most its larger value at the class's two ends
     /// plus its value along the chord error (sublinearity), plus the current
     /// hold's part.
+    ///
+    /// A float sum with one widening (as [`SupportForm::box_support`]): the
+    /// tabulated supports' upper ends, clamped at 0 (an upper bound stays one,
+    /// the weights being `≥ 0`), times the phase bounds; the one difference,
+    /// the holds before the split, rounded up on its own. At most 6 roundings
+    /// per term, covered by [`SUPPORT_ERR`] `≥ 2γ₁₀`; a NaN reads as `+∞`.
     fn sampled_support(&self, p: usize, h: usize, d: usize, w: &InputPhases, ts: f64) -> f64 {
+        let InputTable::Sampled { ends, chord, tail } = self else {
+            unreachable!("a sampled table");
+        };
+        let split = (w.split / ts).floor();
+        // a NaN split (never produced) counts as "no second phase"
+        let one_phase = split.is_nan() || split < 0.0 || (h as f64) < split;
+        let phased = |acc: &Vec<[Interval; DIRECTIONS]>| -> f64 {
+            let u = |j: usize| acc[j.min(acc.len() - 1)][d];
+            if one_phase {
+                return u(h).hi().max(0.0) * w.before;
+            }
+            // the holds from the split on (lags < h − split) are in the second phase
+            let late = u(h - split as usize);
+            let early = round_up(u(h).hi() - late.lo()).max(0.0);
+            late.hi().max(0.0) * w.after + early * w.before
+        };
+        let current = if one_phase { w.before } else { w.after };
+        let a = phased(&ends[p]);
+        let b = phased(&ends[p + 1]);
+        let sum = a.max(b) + phased(&chord[p]) + tail[p][d].max(0.0) * current;
+        if sum.is_nan() {
+            return f64::INFINITY;
+        }
+        round_up(sum + sum * SUPPORT_ERR + 4.0 * TINY)
+    }
+
+    /// [`InputTable::sampled_support`] in outward-rounded interval
+    /// arithmetic (the reference the float sum is tested against).
+    #[cfg(test)]
+    fn sampled_support_intervals(
+        &self,
+        p: usize,
+        h: usize,
+        d: usize,
+        w: &InputPhases,
+        ts: f64,
+    ) -> f64 {
         let InputTable::Sampled { ends, chord, tail } = self else {
             unreachable!("a sampled table");
         };
@@ -188,11 +231,9 @@ impl InputTable {
         let split = (w.split / ts).floor();
         let phased = |acc: &Vec<[Interval; DIRECTIONS]>| -> Interval {
             let u = |j: usize| acc[j.min(acc.len() - 1)][d];
-            // a NaN split (never produced) counts as "no second phase"
             if split.is_nan() || split < 0.0 || (h as f64) < split {
                 return u(h) * iv(w.before);
             }
-            // the holds from the split on (lags < h − split) are in the second phase
             let late = u(h - split as usize);
             let early = iv((u(h) - late).hi().max(0.0));
             late * iv(w.after) + early * iv(w.before)
@@ -1119,6 +1160,68 @@ mod tests {
             );
         }
         assert_eq!(checked, 20_000 * 64);
+    }
+
+    /// The float sampled input supports contain the outward-rounded interval
+    /// evaluation of the same formula and are as tight to rounding: PD and
+    /// PID gains, fine and coarse clocks, every class, hold and direction,
+    /// one and two phases (the split before, inside and after the horizon).
+    #[test]
+    fn sampled_input_supports_agree_with_intervals() {
+        let cases = [
+            (&[5.0][..], &[60.0][..], &[0.0][..], 1e-3, 4e-3),
+            (&[400.0], &[20.0], &[0.0], 4e-3, 4e-3),
+            (&[100.0], &[20.0], &[50.0], 2e-3, 4e-3),
+            (&[100.0], &[20.0], &[50.0], 8e-3, 4e-3),
+        ];
+        let mut checked = 0;
+        for (kp, kv, ki, dt, ts) in cases {
+            let reach = ErrorReach::new(kp, kv, ki, dt, 200, ts).unwrap();
+            let jr = &reach.joints[0];
+            let InputTable::Sampled { ends, .. } = &jr.input else {
+                panic!("a sampled table for T_s = {ts}");
+            };
+            let holds = ends[0].len() + 3;
+            for w in [
+                InputPhases::constant(0.7),
+                InputPhases::constant(0.0),
+                InputPhases {
+                    before: 0.3,
+                    after: 2.5,
+                    split: 0.0,
+                },
+                InputPhases {
+                    before: 0.3,
+                    after: 2.5,
+                    split: 0.013,
+                },
+                InputPhases {
+                    before: 1.0,
+                    after: 40.0,
+                    split: 0.1,
+                },
+                InputPhases {
+                    before: 1.0,
+                    after: 40.0,
+                    split: 10.0,
+                },
+            ] {
+                for p in 0..ends.len() - 1 {
+                    for h in 0..holds {
+                        for d in 0..DIRECTIONS {
+                            let f = jr.input.sampled_support(p, h, d, &w, ts);
+                            let i = jr.input.sampled_support_intervals(p, h, d, &w, ts);
+                            assert!(
+                                i <= f && f <= i * (1.0 + 1e-13) + 1e-150,
+                                "class {p} hold {h} dir {d} {w:?}: float {f} vs intervals {i}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
     }
 
     #[test]

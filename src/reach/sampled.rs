@@ -36,7 +36,7 @@ use rayon::prelude::*;
 
 use crate::cells::JointDependence;
 use crate::interval::Interval;
-use crate::robot::{ControlLaw, Data, RobotModel, Terms, rnea_terms};
+use crate::robot::{ControlLaw, Data, MAX_DOF, RobotModel, Terms, rnea_terms};
 use crate::scalar::{Dual, Scalar};
 
 /// Sub-boxes per gridded joint for the first derivatives of the dynamics.
@@ -701,14 +701,14 @@ impl SampledControl {
         fixed: &(Vec<f64>, Vec<f64>),
         w: &[f64],
         we: &[f64],
-    ) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    ) -> (PerJoint, PerJoint, PerJoint) {
         let n = self.dof();
         let ts = self.sample_time;
         let (base_q, slope_v) = fixed;
-        let mut nu = vec![0.0; n];
-        let mut nu_noise = vec![0.0; n];
-        let mut dq = vec![0.0; n];
-        let mut dqd = vec![0.0; n];
+        let mut nu = [0.0; MAX_DOF];
+        let mut nu_noise = [0.0; MAX_DOF];
+        let mut dq = [0.0; MAX_DOF];
+        let mut dqd = [0.0; MAX_DOF];
         for j in 0..n {
             let e_d = env[j].a_priori(1, w[j]);
             let f = env[j].a_priori(2, w[j]);
@@ -726,15 +726,15 @@ impl SampledControl {
             dqd[j] = self.eps_qd[j] + ts * (nu[j] + we[j]);
         }
         let s = &self.slopes;
-        let mut w_new = vec![0.0; n];
-        let mut we_new = vec![0.0; n];
-        let mut dtau = vec![0.0; n];
-        for (k, dt) in dtau.iter_mut().enumerate() {
+        let mut w_new = [0.0; MAX_DOF];
+        let mut we_new = [0.0; MAX_DOF];
+        let mut dtau = [0.0; MAX_DOF];
+        for (k, dt) in dtau[..n].iter_mut().enumerate() {
             let mut t = s.coulomb[k];
             for m in 0..n {
                 let mut slope_q = base_q[k * n + m];
                 if s.active[m] {
-                    for (l, nu_l) in nu.iter().enumerate() {
+                    for (l, nu_l) in nu[..n].iter().enumerate() {
                         slope_q += s.dh[(k * n + l) * n + m] * nu_l;
                     }
                 }
@@ -744,7 +744,7 @@ impl SampledControl {
         }
         for j in 0..n {
             let mut we_j = self.w_me[j];
-            for (k, dt) in dtau.iter().enumerate() {
+            for (k, dt) in dtau[..n].iter().enumerate() {
                 we_j += self.hinv[j * n + k] * dt;
             }
             we_new[j] = we_j * ROUND_UP;
@@ -766,29 +766,38 @@ impl SampledControl {
         floor: Option<&[f64]>,
     ) -> Result<Disturbance, SampledError> {
         let n = self.dof();
-        let clamp = |v: &mut Vec<f64>| {
+        // the speeds along the segment rest on a cap of w, checked at the end
+        let clamp = |v: &mut PerJoint| {
             if let Some(fl) = floor {
                 for (x, f) in v.iter_mut().zip(fl) {
                     *x = x.max(*f);
                 }
             }
         };
+        let joints = |v: &[f64]| -> PerJoint {
+            let mut a = [0.0; MAX_DOF];
+            a[..n].copy_from_slice(v);
+            a
+        };
         // the speeds along the segment rest on a cap of w, checked at the end
-        let mut cap: Vec<f64> = self.w_me.iter().map(|w| 4.0 * w + 1e-9).collect();
+        let mut cap = joints(&self.w_me);
+        for c in &mut cap[..n] {
+            *c = 4.0 * *c + 1e-9;
+        }
         clamp(&mut cap);
         for _ in 0..8 {
             let speed: Vec<f64> = (0..n)
                 .map(|a| (motion.qd[a] + env[a].a_priori(1, cap[a]) + self.eps_qd[a]) * ROUND_UP)
                 .collect();
             let fixed = self.fixed_slopes(&speed);
-            let mut w = self.model_error_bound();
+            let mut w = joints(&self.w_me);
             clamp(&mut w);
-            let mut we = self.model_error_bound();
+            let mut we = joints(&self.w_me);
             let mut converged = false;
             for _ in 0..MAX_ITERATIONS {
                 let (mut w2, we2, _) = self.step(motion, env, &fixed, &w, &we);
                 clamp(&mut w2);
-                if w2.iter().chain(&we2).any(|x| !x.is_finite()) {
+                if w2[..n].iter().chain(&we2[..n]).any(|x| !x.is_finite()) {
                     return Err(SampledError::Diverges);
                 }
                 converged = (0..n).all(|j| {
@@ -805,20 +814,19 @@ impl SampledControl {
             }
             // certify a point slightly above: Φ(w*) ≤ w* (all coefficients are
             // non-negative, so the map is monotone and this bounds the true |w|)
-            let up =
-                |v: &[f64]| -> Vec<f64> { v.iter().map(|x| x * (1.0 + 1e-4) + 1e-12).collect() };
+            let up = |v: &PerJoint| -> PerJoint { v.map(|x| x * (1.0 + 1e-4) + 1e-12) };
             let (w_star, we_star) = (up(&w), up(&we));
             if (0..n).any(|j| w_star[j] > cap[j]) {
                 // the speeds assumed a smaller w: widen the cap and redo
-                cap = w_star.iter().map(|x| 2.0 * x).collect();
+                cap = w_star.map(|x| 2.0 * x);
                 continue;
             }
             let (mut w_chk, we_chk, nu_noise) = self.step(motion, env, &fixed, &w_star, &we_star);
             clamp(&mut w_chk);
             if (0..n).all(|j| w_chk[j] <= w_star[j] && we_chk[j] <= we_star[j]) {
                 return Ok(Disturbance {
-                    w: w_star,
-                    nu_noise,
+                    w: w_star[..n].to_vec(),
+                    nu_noise: nu_noise[..n].to_vec(),
                 });
             }
             return Err(SampledError::Diverges);
@@ -826,6 +834,9 @@ impl SampledControl {
         Err(SampledError::Diverges)
     }
 }
+
+/// One value per joint on the stack (the first `dof` are used).
+type PerJoint = [f64; MAX_DOF];
 
 #[cfg(test)]
 mod tests {
