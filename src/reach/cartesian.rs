@@ -398,8 +398,9 @@ impl FrameMidRad {
 }
 
 /// An upper bound of the exact value of a float sum of at most
-/// `3 MAX_DOF + 3` roundings of non-negative products (the remainder radius
-/// `½ Σ_m L_m t_m`): `ρ (1 + 2⁻⁴⁷)` plus the underflow, rounded up.
+/// `3 MAX_DOF + 3 = 51` roundings of non-negative products (the remainder
+/// radius `½ Σ_m L_m t_m`; `γ₅₁ < 2⁻⁴⁷`): `ρ (1 + 2⁻⁴⁷)` plus the underflow,
+/// rounded up.
 fn remainder_bound(rho: f64) -> f64 {
     round_up(rho + rho * SUPPORT_ERR + 64.0 * crate::interval::TINY)
 }
