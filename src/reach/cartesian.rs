@@ -766,6 +766,18 @@ mod tests {
         (*seed >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// A random joint box of width up to `w` (rad) inside the joint limits.
+    fn random_box(model: &RobotModel, w: f64, seed: &mut u64) -> Vec<Interval> {
+        model
+            .links
+            .iter()
+            .map(|l| {
+                let a = l.limits.q_min + xorshift(seed) * (l.limits.q_max - l.limits.q_min - w);
+                Interval::new(a, a + w * xorshift(seed)).unwrap()
+            })
+            .collect()
+    }
+
     /// The float supports agree with the interval reference to rounding
     /// (both are sound bounds of the same quantity), over random boxes of the
     /// PUMA and directions of many lengths.
@@ -777,15 +789,7 @@ mod tests {
         let mut seed = 0x51ed_2701_u64;
         for round in 0..2000 {
             let w = [0.0, 1e-6, 0.004, 0.05, 0.4][round % 5];
-            let q: Vec<Interval> = model
-                .links
-                .iter()
-                .map(|l| {
-                    let a = l.limits.q_min
-                        + xorshift(&mut seed) * (l.limits.q_max - l.limits.q_min - w);
-                    Interval::new(a, a + w * xorshift(&mut seed)).unwrap()
-                })
-                .collect();
+            let q = random_box(&model, w, &mut seed);
             let lin = Linearization::new(&model, &geo, &mut data, &q);
             let s = 10f64.powf(6.0 * xorshift(&mut seed) - 3.0);
             let mut n = [0.0; 3];
@@ -822,15 +826,7 @@ mod tests {
         let mut seed = 0xc0ffee_u64;
         for round in 0..3000 {
             let w = [0.0, 1e-9, 1e-4, 0.01, 0.2, 1.5][round % 6];
-            let q: Vec<Interval> = model
-                .links
-                .iter()
-                .map(|l| {
-                    let a = l.limits.q_min
-                        + xorshift(&mut seed) * (l.limits.q_max - l.limits.q_min - w);
-                    Interval::new(a, a + w * xorshift(&mut seed)).unwrap()
-                })
-                .collect();
+            let q = random_box(&model, w, &mut seed);
             let lin = Linearization::new(&model, &geo, &mut data, &q);
             let (c, r): (Vec<Interval>, Vec<f64>) = q
                 .iter()
