@@ -42,13 +42,12 @@ fn unit_dir(rng: &mut Rng) -> [f64; 3] {
 fn link_bodies_stay_inside_their_enclosures() {
     let model = RobotModel::puma560();
     let geo = CartesianModel::new(&model);
-    let mut idata = Data::<Interval>::new(&model);
     let mut pdata = Data::<f64>::new(&model);
     let mut rng = Rng::new(11);
     for round in 0..90 {
         let w = [0.002, 0.02, 0.2][round % 3];
         let qb = random_box(&model, &mut rng, w);
-        let enc = link_enclosures(&model, &geo, &mut idata, &qb);
+        let enc = link_enclosures(&model, &geo, &qb);
         let zonos: Vec<Vec<_>> = enc
             .iter()
             .map(|e| e.capsules.iter().map(|c| c.zonotope().unwrap()).collect())
@@ -60,7 +59,7 @@ fn link_bodies_stay_inside_their_enclosures() {
             .collect();
         // the whole robot's support as the curtain test computes it (float
         // sums with one widening), along scaled directions too
-        let lin = Linearization::new(&model, &geo, &mut idata, &qb);
+        let lin = Linearization::new(&model, &geo, &qb);
         let scale = [1.0, 0.37, 2.5, 1e-3, 40.0, 1.0, 1.0, 1.0];
         let robot: Vec<f64> = dirs
             .iter()
@@ -122,12 +121,11 @@ fn enclosures_are_tight_for_small_boxes() {
     // the support exceeds the sampled maximum by second-order terms only
     let model = RobotModel::puma560();
     let geo = CartesianModel::new(&model);
-    let mut idata = Data::<Interval>::new(&model);
     let mut pdata = Data::<f64>::new(&model);
     let mut rng = Rng::new(12);
     for _ in 0..50 {
         let qb = random_box(&model, &mut rng, 0.004);
-        let enc = link_enclosures(&model, &geo, &mut idata, &qb);
+        let enc = link_enclosures(&model, &geo, &qb);
         let n = unit_dir(&mut rng);
         // the flange tip (link 6, second end): sampled max over the box corners
         let k = 5;

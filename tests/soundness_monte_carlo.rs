@@ -521,8 +521,7 @@ fn tightness_report() {
                 let qb: Vec<Interval> = (0..n)
                     .map(|j| Interval::new(set.q_lo[j], set.q_hi[j]).unwrap())
                     .collect();
-                let mut idata = Data::<Interval>::new(&model);
-                let lin = Linearization::new(&model, &geometry, &mut idata, &qb);
+                let lin = Linearization::new(&model, &geometry, &qb);
                 for k in 0..n {
                     let Some(origin) = lin.origin(k) else {
                         continue;

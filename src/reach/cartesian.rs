@@ -12,8 +12,10 @@
 //! `ρ = ½ Σ_{i,j≤k} r_i r_j L_{max(i,j),k}(x)` — second order in the box
 //! radius, cheap, and sound for boxes of any size (beyond the paper, which
 //! bounds the second derivatives over all of `Q_limits`).
-//! `p(c)` and `J_i(c)` are evaluated in outward-rounded interval arithmetic at the
-//! point `c`, so rounding is enclosed too.
+//! `p(c)` and `J_i(c)` are evaluated at the point `c` as floats with rigorous
+//! radii (the frames by [`super::frames`], the points and supports as float
+//! sums widened once), so rounding is enclosed too; the outward-rounded
+//! interval evaluation of the same formulas is their test reference.
 //!
 //! A link's body is a union of capsules, each a segment `a–b` anywhere in the
 //! link frame inflated by its radius; a capsule's set is contained in
@@ -25,9 +27,10 @@
 // Index loops mirror the formulas (joints, directions, components).
 #![allow(clippy::needless_range_loop)]
 
+use super::frames::{AxisMidRad, FrameMidRad, frames_at};
 use crate::interval::{Interval, round_up};
-use crate::robot::spatial::{Transform, V3};
-use crate::robot::{Data, MAX_DOF, RobotModel, forward_kinematics};
+use crate::robot::spatial::V3;
+use crate::robot::{MAX_DOF, RobotModel};
 use crate::zonotope::{Zonotope, ZonotopeError};
 use nalgebra::Vector3;
 
@@ -300,101 +303,24 @@ fn idot(a: &V3<Interval>, b: &V3<Interval>) -> Interval {
 }
 
 /// The robot linearised at the centre of a joint box: frame origins and other
-/// link points at `c` (interval arithmetic at a point), the joint axes there,
+/// link points at `c` (midpoint–radius floats), the joint axes there,
 /// the box radii `r`, and every point's Lagrange-remainder radius. Answers
 /// support queries for all links at once (the light-curtain test) and builds
 /// the per-link enclosures (the `sets` of a response).
 #[derive(Clone, Debug)]
 pub struct Linearization<'g> {
     /// `p(c)` of every point in midpoint–radius form, `p(c) ∈ p̂ ± r_p`
-    /// componentwise ([`point_center`]).
+    /// componentwise.
     center_mr: Vec<([f64; 3], [f64; 3])>,
     /// Remainder-ball radius of every point, m.
     remainders: Vec<f64>,
-    /// Joint axes `z_{i-1}` and points `o_{i-1}` on them.
-    axes: Vec<(V3<Interval>, V3<Interval>)>,
-    /// Midpoints and radii of `axes`: `(ẑ, r_z, ô, r_o)`.
-    axes_mr: Vec<AxisMidRad>,
-    /// Box radii, rad.
-    r: Vec<f64>,
+    /// Joint axes `z_{i-1}` and points `o_{i-1}` on them, in midpoint–radius
+    /// form (the first `dof` entries).
+    axes_mr: [AxisMidRad; MAX_DOF],
+    /// Box radii, rad (the first `dof` entries; 0 beyond).
+    r: [f64; MAX_DOF],
     /// The capsules (point indices per link).
     geometry: &'g CartesianModel,
-}
-
-/// A joint axis in midpoint–radius form: `z ∈ ẑ ± r_z`, `o ∈ ô ± r_o`
-/// componentwise.
-#[derive(Clone, Copy, Debug)]
-struct AxisMidRad {
-    z: [f64; 3],
-    z_rad: [f64; 3],
-    o: [f64; 3],
-    o_rad: [f64; 3],
-}
-
-#[cfg(test)]
-fn mid_rad3(v: &V3<Interval>) -> ([f64; 3], [f64; 3]) {
-    let (a, b, c) = (v[0].mid_rad(), v[1].mid_rad(), v[2].mid_rad());
-    ([a.0, b.0, c.0], [a.1, b.1, c.1])
-}
-
-/// A frame of the interval kinematics in midpoint–radius form:
-/// `R ∈ R̂ ± R_r`, `o ∈ ô ± o_r` componentwise.
-#[derive(Clone, Copy, Debug, Default)]
-struct FrameMidRad {
-    rot: [[f64; 3]; 3],
-    rot_rad: [[f64; 3]; 3],
-    pos: [f64; 3],
-    pos_rad: [f64; 3],
-}
-
-impl FrameMidRad {
-    fn new(f: &Transform<Interval>) -> Self {
-        let mut m = FrameMidRad::default();
-        for c in 0..3 {
-            for b in 0..3 {
-                (m.rot[c][b], m.rot_rad[c][b]) = f.rot[c][b].mid_rad();
-            }
-            (m.pos[c], m.pos_rad[c]) = f.pos[c].mid_rad();
-        }
-        m
-    }
-
-    /// The joint axis of this frame (its `z`) and its origin.
-    fn axis(&self) -> AxisMidRad {
-        AxisMidRad {
-            z: std::array::from_fn(|c| self.rot[c][2]),
-            z_rad: std::array::from_fn(|c| self.rot_rad[c][2]),
-            o: self.pos,
-            o_rad: self.pos_rad,
-        }
-    }
-
-    /// `F x` for a point `x` fixed in this frame, in midpoint–radius form:
-    /// `p̂ = R̂x + ô` in round-to-nearest and
-    /// `r_p = R_r|x| + o_r + γ(|R̂||x| + |ô| + R_r|x| + o_r)`, one widening
-    /// ([`SUPPORT_ERR`] ≥ `2γ₄` covers the four roundings of each float sum,
-    /// the `TINY`s underflow). A frame origin (`x = 0`) is the position.
-    fn point(&self, x: [f64; 3]) -> ([f64; 3], [f64; 3]) {
-        if x == [0.0; 3] {
-            return (self.pos, self.pos_rad);
-        }
-        let mut p = [0.0; 3];
-        let mut p_rad = [0.0; 3];
-        for c in 0..3 {
-            let mut centre = self.pos[c];
-            let mut abs = self.pos[c].abs();
-            let mut rad = self.pos_rad[c];
-            for b in 0..3 {
-                let m = self.rot[c][b] * x[b];
-                centre += m;
-                abs += m.abs();
-                rad += self.rot_rad[c][b] * x[b].abs();
-            }
-            p[c] = centre;
-            p_rad[c] = round_up(rad + (abs + rad) * SUPPORT_ERR + 64.0 * crate::interval::TINY);
-        }
-        (p, p_rad)
-    }
 }
 
 /// An upper bound of the exact value of a float sum of at most
@@ -413,56 +339,27 @@ const SUPPORT_ERR: f64 = 7.105427357601002e-15;
 
 impl<'g> Linearization<'g> {
     /// Linearises `model` over the joint box `q` (rad).
-    pub fn new(
-        model: &RobotModel,
-        geometry: &'g CartesianModel,
-        data: &mut Data<Interval>,
-        q: &[Interval],
-    ) -> Self {
+    pub fn new(model: &RobotModel, geometry: &'g CartesianModel, q: &[Interval]) -> Self {
         let n = model.dof();
         assert_eq!(q.len(), n, "Linearization: q has the wrong length");
-        let (c, r): (Vec<Interval>, Vec<f64>) = q
-            .iter()
-            .map(|x| {
-                let (m, rad) = x.mid_rad();
-                (Interval::point(m), rad)
-            })
-            .unzip();
-        let frames: &[Transform<Interval>] = forward_kinematics(model, data, &c);
-        let axes: Vec<_> = (0..n)
-            .map(|i| {
-                if i == 0 {
-                    (
-                        [Interval::ZERO, Interval::ZERO, Interval::ONE],
-                        [Interval::ZERO; 3],
-                    )
-                } else {
-                    let t = &frames[i - 1];
-                    ([t.rot[0][2], t.rot[1][2], t.rot[2][2]], t.pos)
-                }
-            })
-            .collect();
-        let frames_mr: Vec<FrameMidRad> = frames.iter().map(FrameMidRad::new).collect();
-        let axes_mr = (0..n)
-            .map(|i| {
-                if i == 0 {
-                    AxisMidRad {
-                        z: [0.0, 0.0, 1.0],
-                        z_rad: [0.0; 3],
-                        o: [0.0; 3],
-                        o_rad: [0.0; 3],
-                    }
-                } else {
-                    frames_mr[i - 1].axis()
-                }
-            })
-            .collect();
+        assert!(n <= MAX_DOF, "Linearization: more than MAX_DOF joints");
+        let mut c = [0.0; MAX_DOF];
+        let mut r = [0.0; MAX_DOF];
+        for (i, x) in q.iter().enumerate() {
+            (c[i], r[i]) = x.mid_rad();
+        }
+        let mut frames_mr = [FrameMidRad::IDENTITY; MAX_DOF];
+        frames_at(model, &c[..n], &mut frames_mr[..n]);
+        let mut axes_mr = [AxisMidRad::BASE; MAX_DOF];
+        for i in 1..n {
+            axes_mr[i] = frames_mr[i - 1].axis();
+        }
         // t_m = r_m (r_m + 2 S_m) with S_m = Σ_{i<m} r_i, so that
         // Σ_{i,j≤k} r_i r_j L_{max(i,j)} = Σ_{m≤k} L_m t_m: float sums of
         // non-negative terms, widened once per point (`remainder_bound`)
         let mut t = [0.0; MAX_DOF];
         let mut prefix = 0.0;
-        for (tm, &rm) in t.iter_mut().zip(&r) {
+        for (tm, &rm) in t.iter_mut().zip(&r[..n]) {
             *tm = rm * (rm + 2.0 * prefix);
             prefix += rm;
         }
@@ -484,7 +381,6 @@ impl<'g> Linearization<'g> {
         Linearization {
             center_mr,
             remainders,
-            axes,
             axes_mr,
             r,
             geometry,
@@ -602,12 +498,11 @@ impl<'g> Linearization<'g> {
     fn max_support_intervals(&self, n: [f64; 3], n_norm: f64) -> f64 {
         let ni = n.map(Interval::point);
         let nn = Interval::point(n_norm);
-        let u: Vec<(V3<Interval>, Interval)> = self
-            .axes
-            .iter()
-            .map(|(z, o)| {
-                let u = icross(ni, *z);
-                let uo = idot(&u, o);
+        let u: Vec<(V3<Interval>, Interval)> = (0..self.geometry.links.len())
+            .map(|i| {
+                let (z, o) = self.axis(i);
+                let u = icross(ni, z);
+                let uo = idot(&u, &o);
                 (u, uo)
             })
             .collect();
@@ -646,6 +541,15 @@ impl<'g> Linearization<'g> {
             .fold(f64::NEG_INFINITY, max_nan_up)
     }
 
+    /// Joint `i`'s axis `z_{i-1}` and point `o_{i-1}` as intervals (from
+    /// their midpoint–radius form).
+    fn axis(&self, i: usize) -> (V3<Interval>, V3<Interval>) {
+        let a = &self.axes_mr[i];
+        let iv =
+            |m: [f64; 3], r: [f64; 3]| std::array::from_fn(|c| Interval::point(m[c]).inflate(r[c]));
+        (iv(a.z, a.z_rad), iv(a.o, a.o_rad))
+    }
+
     /// `p(c)` of point `e` as intervals (from its midpoint–radius form).
     fn center(&self, e: usize) -> V3<Interval> {
         let (m, r) = &self.center_mr[e];
@@ -659,7 +563,7 @@ impl<'g> Linearization<'g> {
             Some(k) => (0..=k)
                 .filter(|&i| self.r[i] > 0.0)
                 .map(|i| {
-                    let (z, o) = self.axes[i];
+                    let (z, o) = self.axis(i);
                     let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
                     icross(z, d).map(|v| v * self.r[i])
                 })
@@ -699,19 +603,19 @@ impl<'g> Linearization<'g> {
 }
 
 /// Encloses every link of the robot over the joint box `q` (rad): one
-/// [`LinkEnclosure`] per link. `data` is interval scratch for the model.
+/// [`LinkEnclosure`] per link.
 pub fn link_enclosures(
     model: &RobotModel,
     geometry: &CartesianModel,
-    data: &mut Data<Interval>,
     q: &[Interval],
 ) -> Vec<LinkEnclosure> {
-    Linearization::new(model, geometry, data, q).enclosures()
+    Linearization::new(model, geometry, q).enclosures()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::{Data, forward_kinematics};
 
     /// A support that is not a number is the worst case, never "far away":
     /// folds over capsules and links stay NaN-safe.
@@ -745,9 +649,8 @@ mod tests {
         // the float support of a linearisation with an unbounded point
         let model = RobotModel::puma560();
         let geo = CartesianModel::new(&model);
-        let mut data = Data::<Interval>::new(&model);
         let q = vec![Interval::point(0.3); 6];
-        let mut lin = Linearization::new(&model, &geo, &mut data, &q);
+        let mut lin = Linearization::new(&model, &geo, &q);
         let e = geo.links[2].capsules[0].ends[0];
         lin.center_mr[e].1[0] = f64::INFINITY;
         assert_eq!(lin.max_support([0.0, 1.0, 0.0], 1.0), f64::INFINITY);
@@ -785,12 +688,11 @@ mod tests {
     fn float_supports_agree_with_intervals() {
         let model = RobotModel::puma560();
         let geo = CartesianModel::new(&model);
-        let mut data = Data::<Interval>::new(&model);
         let mut seed = 0x51ed_2701_u64;
         for round in 0..2000 {
             let w = [0.0, 1e-6, 0.004, 0.05, 0.4][round % 5];
             let q = random_box(&model, w, &mut seed);
-            let lin = Linearization::new(&model, &geo, &mut data, &q);
+            let lin = Linearization::new(&model, &geo, &q);
             let s = 10f64.powf(6.0 * xorshift(&mut seed) - 3.0);
             let mut n = [0.0; 3];
             for c in &mut n {
@@ -827,7 +729,7 @@ mod tests {
         for round in 0..3000 {
             let w = [0.0, 1e-9, 1e-4, 0.01, 0.2, 1.5][round % 6];
             let q = random_box(&model, w, &mut seed);
-            let lin = Linearization::new(&model, &geo, &mut data, &q);
+            let lin = Linearization::new(&model, &geo, &q);
             let (c, r): (Vec<Interval>, Vec<f64>) = q
                 .iter()
                 .map(|x| (Interval::point(x.mid()), x.rad()))
@@ -885,7 +787,6 @@ mod tests {
     fn float_supports_bound_wide_inputs() {
         let model = RobotModel::puma560();
         let geo = CartesianModel::new(&model);
-        let mut data = Data::<Interval>::new(&model);
         let mut seed = 0x0dd_ba11_u64;
         for _ in 0..300 {
             let q: Vec<Interval> = model
@@ -897,30 +798,17 @@ mod tests {
                     Interval::new(a, a + 0.1 * xorshift(&mut seed)).unwrap()
                 })
                 .collect();
-            let mut lin = Linearization::new(&model, &geo, &mut data, &q);
-            let widen = |v: &mut V3<Interval>, seed: &mut u64| {
-                for x in v.iter_mut() {
-                    let r = 1e-3 * xorshift(seed);
-                    *x = Interval::new(x.lo() - r, x.hi() + r).unwrap();
-                }
-            };
+            let mut lin = Linearization::new(&model, &geo, &q);
             for (_, rad) in lin.center_mr.iter_mut() {
                 for r in rad.iter_mut() {
                     *r += 1e-3 * xorshift(&mut seed);
                 }
             }
-            for (z, o) in lin.axes.iter_mut() {
-                widen(z, &mut seed);
-                widen(o, &mut seed);
+            for a in lin.axes_mr[..model.dof()].iter_mut() {
+                for r in a.z_rad.iter_mut().chain(a.o_rad.iter_mut()) {
+                    *r += 1e-3 * xorshift(&mut seed);
+                }
             }
-            lin.axes_mr = lin
-                .axes
-                .iter()
-                .map(|(z, o)| {
-                    let ((z, z_rad), (o, o_rad)) = (mid_rad3(z), mid_rad3(o));
-                    AxisMidRad { z, z_rad, o, o_rad }
-                })
-                .collect();
             let n = [
                 2.0 * xorshift(&mut seed) - 1.0,
                 if xorshift(&mut seed) < 0.3 {
@@ -939,9 +827,8 @@ mod tests {
                 }
             };
             for _ in 0..20 {
-                let axes: Vec<(V3<Interval>, V3<Interval>)> = lin
-                    .axes
-                    .iter()
+                let axes: Vec<(V3<Interval>, V3<Interval>)> = (0..model.dof())
+                    .map(|i| lin.axis(i))
                     .map(|(z, o)| {
                         (
                             z.map(|x| Interval::point(pick(x, &mut seed))),

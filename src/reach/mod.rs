@@ -7,12 +7,15 @@
 //! * `sampled` — the loop as it really runs: the drive's law evaluated every
 //!   minor cycle from a noisy measurement and held, bounded as the
 //!   disturbance `W` of the error dynamics (a certified fixed point);
+//! * `frames` — the forward kinematics at a box centre as floats with
+//!   rigorous radii;
 //! * `cartesian` — joint boxes to one enclosure per link in the base frame
 //!   (paper eq. 6, with a remainder bounded over the actual box).
 
 mod cartesian;
 mod error_dynamics;
 mod expm;
+mod frames;
 mod sampled;
 
 pub use cartesian::{

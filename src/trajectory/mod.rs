@@ -28,7 +28,7 @@ mod stop;
 
 pub use error::{Quantity, TrajectoryError};
 pub use piecewise::{
-    ContinuityTolerance, MIN_PIECE_DURATION, Piece, StateRanges, Timeline, Trajectory,
+    ContinuityTolerance, MIN_PIECE_DURATION, Piece, PieceRanges, StateRanges, Timeline, Trajectory,
     check_continuity,
 };
 pub use polynomial::{MAX_COEFFS, MAX_DEGREE, Polynomial, REFINEMENT_BUDGET};

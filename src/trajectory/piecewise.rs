@@ -186,6 +186,23 @@ pub struct StateRanges {
     pub qdd: Vec<Interval>,
 }
 
+/// One piece's ranges as [`Timeline::visit_piece_ranges`] lends them: per
+/// joint, position (rad), velocity (rad/s), acceleration (rad/s²); a slice is
+/// empty when that derivative was not asked for.
+#[derive(Debug, Clone, Copy)]
+pub struct PieceRanges<'a> {
+    /// Range of each joint's position (rad).
+    pub q: &'a [Interval],
+    /// Range of each joint's velocity (rad/s).
+    pub qd: &'a [Interval],
+    /// Range of each joint's acceleration (rad/s²).
+    pub qdd: &'a [Interval],
+}
+
+/// Joints whose ranges [`Timeline::visit_piece_ranges`] keeps on the stack
+/// (more take one allocation per call).
+const STACK_JOINTS: usize = 16;
+
 /// Tolerances of a continuity check. A quantity passes when
 /// `|a − b| ≤ tol · max(1, |a|, |b|)` (absolute near zero, relative for large values).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -1101,11 +1118,68 @@ impl Timeline {
     /// only; the others are left empty (the Bernstein ranges are most of the
     /// cost, and the velocity checks need `qd` alone).
     pub fn piece_ranges_of(&self, ta: f64, tb: f64, want: [bool; 3]) -> Vec<StateRanges> {
+        let mut out = Vec::with_capacity(2);
+        self.visit_piece_ranges(ta, tb, want, |_, r| {
+            out.push(StateRanges {
+                q: r.q.to_vec(),
+                qd: r.qd.to_vec(),
+                qdd: r.qdd.to_vec(),
+            })
+        });
+        out
+    }
+
+    /// [`Timeline::piece_ranges_of`] without allocating (for the verifier's
+    /// hot loop): calls `f(p, ranges)` for the `p`-th piece that may be active
+    /// in `[ta, tb]` (s), in time order, at least once; the slices are per
+    /// joint, empty for a derivative not in `want`.
+    pub fn visit_piece_ranges(
+        &self,
+        ta: f64,
+        tb: f64,
+        want: [bool; 3],
+        mut f: impl FnMut(usize, PieceRanges<'_>),
+    ) {
         let first = self
             .starts
             .partition_point(|s| s.hi() < ta)
             .saturating_sub(1);
-        let mut out = Vec::with_capacity(2);
+        // per-joint scratch on the stack for up to `STACK_JOINTS` joints
+        let mut stack = [[Interval::ZERO; STACK_JOINTS]; 3];
+        let mut heap: [Vec<Interval>; 3] = Default::default();
+        let mut emit = |i: usize, lo: f64, hi: f64, p: usize| {
+            let rows = &self.polys[i];
+            let joints = rows.len();
+            let [bq, bqd, bqdd]: [&mut [Interval]; 3] = if joints <= STACK_JOINTS {
+                let [a, b, c] = &mut stack;
+                [&mut a[..joints], &mut b[..joints], &mut c[..joints]]
+            } else {
+                for h in heap.iter_mut() {
+                    h.resize(joints, Interval::ZERO);
+                }
+                let [a, b, c] = &mut heap;
+                [&mut a[..], &mut b[..], &mut c[..]]
+            };
+            let order = |k: usize, buf: &mut [Interval]| -> usize {
+                if !want[k] {
+                    return 0;
+                }
+                for (o, poly) in buf.iter_mut().zip(rows) {
+                    *o = poly.derivative_range(k, lo, hi);
+                }
+                joints
+            };
+            let (nq, nqd, nqdd) = (order(0, bq), order(1, bqd), order(2, bqdd));
+            f(
+                p,
+                PieceRanges {
+                    q: &bq[..nq],
+                    qd: &bqd[..nqd],
+                    qdd: &bqdd[..nqdd],
+                },
+            );
+        };
+        let mut count = 0;
         for i in first..self.traj.pieces.len() {
             let p = &self.traj.pieces[i];
             let s = self.starts[i];
@@ -1122,32 +1196,13 @@ impl Timeline {
             if lo > hi {
                 continue;
             }
-            out.push(self.ranges(i, lo, hi, want));
+            emit(i, lo, hi, count);
+            count += 1;
         }
-        if out.is_empty() {
+        if count == 0 {
             let last = self.traj.pieces.len() - 1;
             let d = self.traj.pieces[last].duration;
-            out.push(self.ranges(last, d, d, want));
-        }
-        out
-    }
-
-    /// The ranges of piece `i` over its local times `[lo, hi]` (s), as
-    /// [`Piece::derivative_ranges`] gives them, of the derivatives in `want`.
-    fn ranges(&self, i: usize, lo: f64, hi: f64, want: [bool; 3]) -> StateRanges {
-        let order = |k: usize| -> Vec<Interval> {
-            if !want[k] {
-                return Vec::new();
-            }
-            self.polys[i]
-                .iter()
-                .map(|p| p.derivative_range(k, lo, hi))
-                .collect()
-        };
-        StateRanges {
-            q: order(0),
-            qd: order(1),
-            qdd: order(2),
+            emit(last, d, d, 0);
         }
     }
 }

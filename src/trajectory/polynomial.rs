@@ -41,7 +41,7 @@
 //! For intervals of 1–4 ms on typical motions the width is the true width plus
 //! a few ulps (far below 1e-9).
 
-use crate::interval::{Interval, round_down, round_up};
+use crate::interval::{Interval, TINY, round_down, round_up};
 
 use super::error::TrajectoryError;
 
@@ -308,6 +308,9 @@ impl Polynomial {
             return Interval::ENTIRE;
         }
         let (a, b) = if ta <= tb { (ta, tb) } else { (tb, ta) };
+        if a == b {
+            return horner(&d[..n], a);
+        }
         enclose(&d[..n], a, b)
     }
 
@@ -386,10 +389,28 @@ fn mul_point(x: f64, i: Interval) -> Interval {
 
 /// `i / c` for a point `c > 0`, rounded outward (dividing by a positive
 /// number keeps the order of the ends).
-#[inline]
+#[cfg(test)]
 fn div_positive(i: Interval, c: f64) -> Interval {
     debug_assert!(c > 0.0);
     Interval::new(round_down(i.lo() / c), round_up(i.hi() / c)).unwrap_or(Interval::ENTIRE)
+}
+
+/// The value at the point `a` (finite) of the polynomial with interval
+/// coefficients `p` (ascending powers), by Horner's rule in outward-rounded
+/// interval arithmetic: an enclosure of the exact value, `n` operations
+/// instead of the enclosure's `O(n²)`. These are the very operations of the
+/// first pass of the interval Taylor shift ([`bernstein_intervals`]), whose
+/// `β_0` is this value (tested bit for bit).
+fn horner(p: &[Interval], a: f64) -> Interval {
+    let n = p.len() - 1;
+    if a == 0.0 {
+        return p[0];
+    }
+    let mut acc = p[n];
+    for &c in p[..n].iter().rev() {
+        acc = c + mul_point(a, acc);
+    }
+    acc
 }
 
 /// The Bernstein enclosure of a polynomial over one interval.
@@ -409,7 +430,105 @@ struct Bernstein {
 
 /// The Bernstein enclosure of the polynomial with interval coefficients `p`
 /// (ascending powers, `p.len() ≥ 2`) over `[a, b]` (finite, `a ≤ b`).
+///
+/// The steps of the module docs in midpoint–radius arithmetic on floats:
+/// every value is a midpoint `m`, computed in round-to-nearest exactly as the
+/// float algorithm would, and a radius `ρ` with the exact real value of the
+/// step inside `m ± ρ`. Radii add under sums, become
+/// `|m_x| ρ_y + ρ_x |m_y| + ρ_x ρ_y` under products (`|a| ρ` for the exact
+/// shift `a`), start as the coefficients' radii and `ρ_h = u|ĥ|` for
+/// `ĥ = fl(b − a)` (`u = 2⁻⁵³`), and every rounding adds `u|z|` for its
+/// result `z` (round-to-nearest is within `u|z|` of the exact operation) —
+/// the running error bound of Higham, *Accuracy and Stability*, §3.3, so a
+/// step that happens to be exact costs no more than the interval version's
+/// one ulp. The radii themselves are float sums; their own rounding (at most
+/// `4·(3n + 2) ≤ 92` in a chain for `n ≤ 7`) is covered by one widening
+/// `ρ (1 + 2⁻⁴⁴)` at the end, and underflow by `64·TINY`. About a third of
+/// the instructions of the interval version ([`bernstein_intervals`], the
+/// test reference), as tight to rounding.
 fn bernstein(p: &[Interval], a: f64, b: f64) -> Bernstein {
+    const U: f64 = f64::EPSILON / 2.0;
+    let n = p.len() - 1;
+    let mut m = [0.0; MAX_COEFFS];
+    let mut r = [0.0; MAX_COEFFS];
+    for (k, c) in p.iter().enumerate() {
+        (m[k], r[k]) = c.mid_rad();
+    }
+    // Taylor shift: the coefficients of p(a + x); `a` is exact
+    if a != 0.0 {
+        let aa = a.abs();
+        for k in 0..n {
+            for j in (k..n).rev() {
+                let t = a * m[j + 1];
+                let s = m[j] + t;
+                r[j] += aa * r[j + 1] + U * (t.abs() + s.abs());
+                m[j] = s;
+            }
+        }
+    }
+    // scale to u ∈ [0, 1] by h^k and divide by C(n, k) (exact integers)
+    let h = b - a;
+    let (ha, hr) = (h.abs(), U * h.abs());
+    let (mut hk, mut hk_r) = (1.0_f64, 0.0);
+    for k in 1..=n {
+        // h^k = h^(k−1) · h
+        let next = hk * h;
+        hk_r = hk.abs() * hr + hk_r * (ha + hr) + U * next.abs();
+        hk = next;
+        let prod = m[k] * hk;
+        r[k] = m[k].abs() * hk_r + r[k] * (hk.abs() + hk_r) + U * prod.abs();
+        m[k] = prod;
+        let binom = BINOM[n][k];
+        if binom != 1.0 {
+            m[k] /= binom;
+            r[k] = r[k] / binom + U * m[k].abs();
+        }
+    }
+    // β_i = Σ_{k ≤ i} C(i, k) e_k by a Pascal triangle of additions
+    for j in 1..=n {
+        for i in (j..=n).rev() {
+            let s = m[i] + m[i - 1];
+            r[i] += r[i - 1] + U * s.abs();
+            m[i] = s;
+        }
+    }
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut ends = [(0.0, 0.0); 2];
+    for i in 0..=n {
+        let rad = round_up(r[i] + r[i] * BERNSTEIN_ERR + 64.0 * TINY);
+        let (l, u) = (round_down(m[i] - rad), round_up(m[i] + rad));
+        // a NaN or an infinity anywhere: nothing is known
+        if !(l.is_finite() && u.is_finite()) {
+            return Bernstein::unknown();
+        }
+        lo = lo.min(l);
+        hi = hi.max(u);
+        if i == 0 {
+            ends[0] = (l, u);
+        }
+        if i == n {
+            ends[1] = (l, u);
+        }
+    }
+    let [first, last] = ends.map(|(l, u)| Interval::raw(l, u));
+    Bernstein {
+        range: Interval::raw(lo, hi),
+        lo_at_end: first.lo() == lo || last.lo() == lo,
+        hi_at_end: first.hi() == hi || last.hi() == hi,
+        first,
+        last,
+    }
+}
+
+/// The relative widening of [`bernstein`]'s radii, `2⁻⁴⁴` (their own
+/// rounding is below `γ₉₂ < 2⁻⁴⁵`).
+const BERNSTEIN_ERR: f64 = 5.684341886080802e-14;
+
+/// [`bernstein`] with an outward-rounded interval operation per step (the
+/// reference the float version is tested against).
+#[cfg(test)]
+fn bernstein_intervals(p: &[Interval], a: f64, b: f64) -> Bernstein {
     let n = p.len() - 1;
     let mut e = [Interval::ZERO; MAX_COEFFS];
     e[..=n].copy_from_slice(p);
@@ -455,6 +574,20 @@ fn bernstein(p: &[Interval], a: f64, b: f64) -> Bernstein {
         hi_at_end,
         first: e[0],
         last: e[n],
+    }
+}
+
+impl Bernstein {
+    /// Nothing known (a non-finite coefficient): the whole line, with no end
+    /// to refine from.
+    fn unknown() -> Self {
+        Bernstein {
+            range: Interval::ENTIRE,
+            lo_at_end: true,
+            hi_at_end: true,
+            first: Interval::ENTIRE,
+            last: Interval::ENTIRE,
+        }
     }
 }
 
@@ -637,6 +770,148 @@ mod tests {
         let t = 0.1f64;
         assert!(r.contains(3.0 * t * t * t));
         assert!(r.width() < 1e-15);
+    }
+
+    /// A point query by Horner's rule is exactly the value coefficient `β_0`
+    /// of the Bernstein enclosure over the same degenerate interval (the same
+    /// operations), so it is as sound as that and never wider than its range;
+    /// and it agrees with the float evaluation to within its rounding.
+    #[test]
+    fn point_ranges_by_horner_are_the_bernstein_value() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..2000 {
+            let len = 1 + case % MAX_COEFFS;
+            let c: Vec<f64> = (0..len).map(|_| 20.0 * next() - 10.0).collect();
+            let p = poly(&c);
+            let t = if case % 7 == 0 {
+                0.0
+            } else {
+                3.0 * next() - 1.0
+            };
+            for order in 0..4 {
+                let mut d = [Interval::ZERO; MAX_COEFFS];
+                let n = p.derivative_coeffs(order, &mut d);
+                let got = p.derivative_range(order, t, t);
+                if n == 1 {
+                    assert_eq!(got, d[0]);
+                    continue;
+                }
+                let b = bernstein_intervals(&d[..n], t, t);
+                assert_eq!(got, b.first, "case {case} order {order} t {t}");
+                assert!(b.range.lo() <= got.lo() && got.hi() <= b.range.hi());
+                let f = p.eval_derivative(order, t);
+                assert!(got.contains(f) || (got.mid() - f).abs() <= 1e-12 * (1.0 + f.abs()));
+                assert!(got.width() <= 1e-12 * (1.0 + f.abs()), "{got:?}");
+            }
+        }
+    }
+
+    /// `p(τ)` for float coefficients and `τ` in double-double (Horner with
+    /// error-free products and sums): within `1e-28` of the magnitude of the
+    /// terms, far below an ulp of the result.
+    fn dd_value(c: &[f64], t: f64) -> (f64, f64) {
+        let two_sum = |a: f64, b: f64| {
+            let s = a + b;
+            let bb = s - a;
+            (s, (a - (s - bb)) + (b - bb))
+        };
+        let (mut hi, mut lo) = (c[c.len() - 1], 0.0);
+        for &ck in c[..c.len() - 1].iter().rev() {
+            // (hi + lo)·t, error-free in the leading product
+            let p = hi * t;
+            let e = hi.mul_add(t, -p);
+            let (s1, e1) = two_sum(p, ck);
+            let tail = e + lo * t + e1;
+            (hi, lo) = two_sum(s1, tail);
+        }
+        (hi, lo)
+    }
+
+    /// The float Bernstein enclosure is sound against exact values and as
+    /// tight as the outward-rounded interval evaluation of the same algorithm:
+    /// its range contains `p(τ)` (double-double) at the ends and inside the
+    /// window for coefficients at the corners of their intervals (its first
+    /// and last coefficients the values at the ends), and its bounds are
+    /// within `1e-12` of the interval version's. Random polynomials of every
+    /// degree, coefficient scales `1e-3 … 1e3`, windows `1e-9 … 2` s at local
+    /// times up to 60 s.
+    #[test]
+    fn float_bernstein_is_sound_and_as_tight_as_intervals() {
+        let mut seed = 0x5eed_1234_abcd_ef01_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..20_000 {
+            let len = 2 + case % (MAX_COEFFS - 1);
+            let scale = 10f64.powf(6.0 * next() - 3.0);
+            let p: Vec<Interval> = (0..len)
+                .map(|k| {
+                    let c = scale * (2.0 * next() - 1.0);
+                    if k % 3 == 1 {
+                        Interval::point(c).inflate(1e-12 * c.abs())
+                    } else {
+                        Interval::point(c)
+                    }
+                })
+                .collect();
+            let a = if case % 5 == 0 {
+                0.0
+            } else {
+                60.0 * next() - 1.0
+            };
+            let b = a + 10f64.powf(-9.0 + 9.3 * next());
+            let (f, i) = (bernstein(&p, a, b), bernstein_intervals(&p, a, b));
+            let size = i.range.mag().max(1.0);
+            for (x, y) in [(f.range.lo(), i.range.lo()), (f.range.hi(), i.range.hi())] {
+                assert!(
+                    (x - y).abs() <= 1e-12 * size,
+                    "case {case}: float {:?} vs interval {:?}",
+                    f.range,
+                    i.range
+                );
+            }
+            for sample in 0..8 {
+                let t = match sample {
+                    0 => a,
+                    1 => b,
+                    _ => (a + next() * (b - a)).clamp(a, b),
+                };
+                let c: Vec<f64> = p
+                    .iter()
+                    .map(|x| if next() < 0.5 { x.lo() } else { x.hi() })
+                    .collect();
+                let (vh, vl) = dd_value(&c, t);
+                let inside = |iv: Interval| iv.lo() - vh <= vl && vl <= iv.hi() - vh;
+                assert!(
+                    inside(f.range),
+                    "case {case}: p({t}) = {vh} + {vl} outside {:?}",
+                    f.range
+                );
+                if t == a {
+                    assert!(
+                        inside(f.first),
+                        "case {case}: p(a) = {vh} outside {:?}",
+                        f.first
+                    );
+                }
+                if t == b {
+                    assert!(
+                        inside(f.last),
+                        "case {case}: p(b) = {vh} outside {:?}",
+                        f.last
+                    );
+                }
+            }
+        }
     }
 
     #[test]

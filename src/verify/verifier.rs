@@ -45,7 +45,7 @@ use crate::reach::{
     CartesianModel, DIRECTIONS, ErrorEnvelope, ErrorInterval, ErrorReach, InitialError,
     InputPhases, Linearization, MotionBounds, ReachError, SampledControl,
 };
-use crate::robot::{Data, RobotModel};
+use crate::robot::{Data, MAX_DOF, RobotModel};
 use crate::trajectory::{BrakingGrid, Timeline, Trajectory, TrajectoryError, stop_trajectory};
 
 /// Why a request produced no verdicts.
@@ -555,8 +555,14 @@ impl Verifier {
 
     /// The homogeneous error bounds of joint `j` over interval `k`.
     fn hom(&self, r: &Request, j: usize, k: usize) -> ErrorInterval {
-        let chunk = r.hom[k / ERROR_CHUNK].get_or_init(|| {
-            let first = (k / ERROR_CHUNK) * ERROR_CHUNK;
+        self.hom_chunk(r, k / ERROR_CHUNK)[j][k % ERROR_CHUNK]
+    }
+
+    /// The homogeneous bounds of chunk `c` (intervals `c·ERROR_CHUNK ..`),
+    /// per joint, computed on first use.
+    fn hom_chunk<'r>(&self, r: &'r Request, c: usize) -> &'r [Vec<ErrorInterval>] {
+        r.hom[c].get_or_init(|| {
+            let first = c * ERROR_CHUNK;
             let count = ERROR_CHUNK.min(self.reach.steps - first);
             self.reach
                 .joints
@@ -568,8 +574,7 @@ impl Verifier {
                     v
                 })
                 .collect()
-        });
-        chunk[j][k % ERROR_CHUNK]
+        })
     }
 
     /// Start and end (s) of interval `k`, enclosing the exact `[kδ, (k+1)δ]`.
@@ -788,8 +793,15 @@ impl<'a> CandidateCheck<'a> {
     fn hom_hull(&self, j: usize, from: usize, to: usize) -> ErrorInterval {
         let v = self.ver;
         let mut h = v.hom(self.r, j, from);
-        for kk in from + 1..to {
-            h = h.hull(&v.hom(self.r, j, kk));
+        let mut k = from + 1;
+        while k < to {
+            // the rest of this chunk, read as one slice
+            let (c, at) = (k / ERROR_CHUNK, k % ERROR_CHUNK);
+            let upto = (to - c * ERROR_CHUNK).min(ERROR_CHUNK);
+            for e in &v.hom_chunk(self.r, c)[j][at..upto] {
+                h = h.hull(e);
+            }
+            k = (c + 1) * ERROR_CHUNK;
         }
         h
     }
@@ -936,23 +948,20 @@ impl<'a> CandidateCheck<'a> {
         let n = self.ver.model.dof();
         let mut q = vec![Interval::ZERO; n];
         let mut qd = vec![Interval::ZERO; n];
-        for (p, des) in track
+        track
             .timeline
-            .piece_ranges_of(span.t0, span.t1, [true, true, false])
-            .iter()
-            .enumerate()
-        {
-            for j in 0..n {
-                let (qj, qdj) = (des.q[j] - errs[j].e, des.qd[j] - errs[j].ed);
-                if p == 0 {
-                    q[j] = qj;
-                    qd[j] = qdj;
-                } else {
-                    q[j] = q[j].hull(qj);
-                    qd[j] = qd[j].hull(qdj);
+            .visit_piece_ranges(span.t0, span.t1, [true, true, false], |p, des| {
+                for j in 0..n {
+                    let (qj, qdj) = (des.q[j] - errs[j].e, des.qd[j] - errs[j].ed);
+                    if p == 0 {
+                        q[j] = qj;
+                        qd[j] = qdj;
+                    } else {
+                        q[j] = q[j].hull(qj);
+                        qd[j] = qd[j].hull(qdj);
+                    }
                 }
-            }
-        }
+            });
         (q, qd)
     }
 
@@ -980,7 +989,7 @@ impl<'a> CandidateCheck<'a> {
     /// every link for every configuration in `q`.
     fn link_sets(&mut self, q: &[Interval]) -> Linearization<'a> {
         let v = self.ver;
-        Linearization::new(&v.model, &v.geometry, &mut self.data, q)
+        Linearization::new(&v.model, &v.geometry, q)
     }
 
     /// The clearance of the link sets `lin` to the human until `t1` (light
@@ -1029,22 +1038,24 @@ impl<'a> CandidateCheck<'a> {
         let mut qs = vec![Interval::ZERO; n];
         let mut qds = vec![Interval::ZERO; n];
         let mut nus: Vec<Vec<Interval>> = Vec::with_capacity(2);
-        for (p, des) in track.timeline.piece_ranges(ta, span.t1).iter().enumerate() {
-            let mut nu = Vec::with_capacity(n);
-            for j in 0..n {
-                let qj = (des.q[j] - werrs[j].e).inflate(ctl.measurement_error.q[j]);
-                let qdj = (des.qd[j] - werrs[j].ed).inflate(ctl.measurement_error.qd[j]);
-                if p == 0 {
-                    qs[j] = qj;
-                    qds[j] = qdj;
-                } else {
-                    qs[j] = qs[j].hull(qj);
-                    qds[j] = qds[j].hull(qdj);
+        track
+            .timeline
+            .visit_piece_ranges(ta, span.t1, [true; 3], |p, des| {
+                let mut nu = Vec::with_capacity(n);
+                for j in 0..n {
+                    let qj = (des.q[j] - werrs[j].e).inflate(ctl.measurement_error.q[j]);
+                    let qdj = (des.qd[j] - werrs[j].ed).inflate(ctl.measurement_error.qd[j]);
+                    if p == 0 {
+                        qs[j] = qj;
+                        qds[j] = qdj;
+                    } else {
+                        qs[j] = qs[j].hull(qj);
+                        qds[j] = qds[j].hull(qdj);
+                    }
+                    nu.push(des.qdd[j] + werrs[j].feedback.inflate(track.nu_noise[j]));
                 }
-                nu.push(des.qdd[j] + werrs[j].feedback.inflate(track.nu_noise[j]));
-            }
-            nus.push(nu);
-        }
+                nus.push(nu);
+            });
         HeldInputs {
             q: qs,
             qd: qds,
@@ -1146,11 +1157,21 @@ impl<'a> CandidateCheck<'a> {
             return false;
         }
         let v_stat = v.config.stationary_speed;
-        let ranges = track.timeline.piece_ranges_of(t0, t1, [false, true, false]);
-        (0..v.model.dof()).all(|j| {
-            let ed = self.error(track, j, k, 1).ed;
-            ranges.iter().all(|des| (des.qd[j] - ed).mag() <= v_stat)
-        })
+        let n = v.model.dof().min(MAX_DOF);
+        // each joint's error bound only once it is needed (the first moving
+        // joint decides)
+        let mut ed: [Option<Interval>; MAX_DOF] = [None; MAX_DOF];
+        let mut still = true;
+        track
+            .timeline
+            .visit_piece_ranges(t0, t1, [false, true, false], |_, des| {
+                still = still
+                    && des.qd.iter().take(n).enumerate().all(|(j, &qd)| {
+                        let e = *ed[j].get_or_insert_with(|| self.error(track, j, k, 1).ed);
+                        (qd - e).mag() <= v_stat
+                    });
+            });
+        still
     }
 
     /// Checks intervals `from..to`, or up to the first stationary interval,
