@@ -323,6 +323,16 @@ pub struct Linearization<'g> {
     geometry: &'g CartesianModel,
 }
 
+/// The parts of a point's support along `n` that depend on joint `i`'s axis
+/// and `n` only: `u = n × ẑ_i`, `|n| ⊗ |ẑ_i|` and `|n| ⊗ r_z,i` (the absolute
+/// cross products of [`Linearization::point_support`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct AxisDir {
+    u: [f64; 3],
+    uz: [f64; 3],
+    ur: [f64; 3],
+}
+
 /// An upper bound of the exact value of a float sum of at most
 /// `3 MAX_DOF + 3 = 51` roundings of non-negative products (the remainder
 /// radius `½ Σ_m L_m t_m`; `γ₅₁ < 2⁻⁴⁷`): `ρ (1 + 2⁻⁴⁷)` plus the underflow,
@@ -410,13 +420,14 @@ impl<'g> Linearization<'g> {
             heap.resize(points, f64::NAN);
             &mut heap
         };
+        let dirs = self.axis_dirs(n);
         let mut best = f64::NEG_INFINITY;
         for caps in &self.geometry.links {
             for c in &caps.capsules {
                 let mut seg = f64::NEG_INFINITY;
                 for &e in &c.ends {
                     if cache[e].is_nan() {
-                        cache[e] = self.point_support(e, n, n_norm);
+                        cache[e] = self.point_support_with(e, n, n_norm, &dirs);
                     }
                     seg = max_nan_up(seg, cache[e]);
                 }
@@ -444,12 +455,15 @@ impl<'g> Linearization<'g> {
     /// the radii; `nᵀp ≤ nᵀp̂ + Σ|n_c| r_p,c`. The sum's own rounding (at most
     /// 27 in a chain) is covered by `2⁻⁴⁷` of the absolute terms; underflow by
     /// `TINY`s (products of these magnitudes never come near the subnormals).
+    #[cfg(test)]
     fn point_support(&self, e: usize, n: [f64; 3], n_norm: f64) -> f64 {
-        let (p, p_rad) = &self.center_mr[e];
+        self.point_support_with(e, n, n_norm, &self.axis_dirs(n))
+    }
+
+    /// The per-axis parts of [`Linearization::point_support`] that depend on
+    /// the direction only, once per query instead of once per point and axis.
+    fn axis_dirs(&self, n: [f64; 3]) -> [AxisDir; MAX_DOF] {
         let na = n.map(f64::abs);
-        let mut centre = n[0] * p[0] + n[1] * p[1] + n[2] * p[2];
-        let mut abs = (n[0] * p[0]).abs() + (n[1] * p[1]).abs() + (n[2] * p[2]).abs();
-        let mut spread = na[0] * p_rad[0] + na[1] * p_rad[1] + na[2] * p_rad[2];
         // the absolute cross product |n| ⊗ x
         let across = |x: [f64; 3]| {
             [
@@ -458,6 +472,40 @@ impl<'g> Linearization<'g> {
                 na[0] * x[1] + na[1] * x[0],
             ]
         };
+        let mut dirs = [AxisDir::default(); MAX_DOF];
+        for (d, ax) in dirs
+            .iter_mut()
+            .zip(&self.axes_mr)
+            .take(self.geometry.links.len())
+        {
+            let z = ax.z;
+            *d = AxisDir {
+                u: [
+                    n[1] * z[2] - n[2] * z[1],
+                    n[2] * z[0] - n[0] * z[2],
+                    n[0] * z[1] - n[1] * z[0],
+                ],
+                uz: across(z.map(f64::abs)),
+                ur: across(ax.z_rad),
+            };
+        }
+        dirs
+    }
+
+    /// [`Linearization::point_support`] with the direction's per-axis parts
+    /// `dirs` ([`Linearization::axis_dirs`]).
+    fn point_support_with(
+        &self,
+        e: usize,
+        n: [f64; 3],
+        n_norm: f64,
+        dirs: &[AxisDir; MAX_DOF],
+    ) -> f64 {
+        let (p, p_rad) = &self.center_mr[e];
+        let na = n.map(f64::abs);
+        let mut centre = n[0] * p[0] + n[1] * p[1] + n[2] * p[2];
+        let mut abs = (n[0] * p[0]).abs() + (n[1] * p[1]).abs() + (n[2] * p[2]).abs();
+        let mut spread = na[0] * p_rad[0] + na[1] * p_rad[1] + na[2] * p_rad[2];
         if let Some(k) = self.owner(e) {
             for i in 0..=k {
                 let ri = self.r[i];
@@ -465,16 +513,10 @@ impl<'g> Linearization<'g> {
                     continue;
                 }
                 let ax = &self.axes_mr[i];
-                let (z, o) = (ax.z, ax.o);
-                let u = [
-                    n[1] * z[2] - n[2] * z[1],
-                    n[2] * z[0] - n[0] * z[2],
-                    n[0] * z[1] - n[1] * z[0],
-                ];
+                let o = ax.o;
+                let AxisDir { u, uz, ur } = dirs[i];
                 let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
                 let lever = (u[0] * d[0] + u[1] * d[1] + u[2] * d[2]).abs();
-                let uz = across(z.map(f64::abs));
-                let ur = across(ax.z_rad);
                 let mut a_i = 0.0;
                 let mut b_i = 0.0;
                 for c in 0..3 {

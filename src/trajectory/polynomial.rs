@@ -13,20 +13,24 @@
 //! # How the ranges are made sound
 //!
 //! The range of `p` over `[a, b]` is enclosed by its **Bernstein coefficients**
-//! on that interval, all computed in outward-rounded interval arithmetic:
+//! on that interval. Each step below encloses the exact real result of the
+//! previous one; the implementation ([`bernstein`]) runs them in
+//! midpoint–radius floats with a running error bound (every rounding adds
+//! `u|result|` to a radius that also carries the inputs' radii), which is as
+//! sound as outward-rounded interval arithmetic and about three times
+//! cheaper — the interval version is kept as its test reference:
 //!
 //! 1. The derivative's coefficients `c_j · j!/(j−k)!`: the integer factors are
 //!    exact; the product is enclosed by the one-ulp interval on the side given
 //!    by its exact error (fused multiply-add), a point when it is exact.
 //! 2. Taylor shift to `a`: the coefficients `e_k` of `p(a + x)` (repeated
-//!    synthetic division by `x − a`, every operation an interval operation).
-//! 3. Scaling to `u ∈ [0, 1]`: `d_k = e_k h^k` with `h` the interval enclosing
+//!    synthetic division by `x − a`).
+//! 3. Scaling to `u ∈ [0, 1]`: `d_k = e_k h^k` with `h` an enclosure of
 //!    the exact `b − a`. For every `h' ∈ h` (in particular the exact one) the
 //!    exact coefficients of `p(a + h'u)` lie in the `d_k`.
 //! 4. Bernstein coefficients `β_i = Σ_{k≤i} C(i,k)/C(n,k) · d_k` (division by
-//!    the exact integer `C(n,k)` rounded outward, then a Pascal triangle of
-//!    interval additions). Because the Bernstein basis on `[0, 1]` is
-//!    non-negative and sums to one, `p(a + h'u)` is a convex combination of the
+//!    the exact integer `C(n,k)`, then a Pascal triangle of additions).
+//!    Because the Bernstein basis on `[0, 1]` is non-negative and sums to one, `p(a + h'u)` is a convex combination of the
 //!    exact `β_i` for `u ∈ [0, 1]`, so the range lies in `[min β_i, max β_i]`.
 //!
 //! Each step encloses the exact real result of the previous one, so the final
@@ -686,6 +690,16 @@ mod tests {
         Polynomial::new(c).unwrap()
     }
 
+    /// Uniform numbers in `[0, 1)` from a xorshift generator seeded `seed`.
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     #[test]
     fn tables_are_exact() {
         assert_eq!(BINOM[7], [1.0, 7.0, 21.0, 35.0, 35.0, 21.0, 7.0, 1.0]);
@@ -778,13 +792,7 @@ mod tests {
     /// and it agrees with the float evaluation to within its rounding.
     #[test]
     fn point_ranges_by_horner_are_the_bernstein_value() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15_u64);
         for case in 0..2000 {
             let len = 1 + case % MAX_COEFFS;
             let c: Vec<f64> = (0..len).map(|_| 20.0 * next() - 10.0).collect();
@@ -843,13 +851,7 @@ mod tests {
     /// times up to 60 s.
     #[test]
     fn float_bernstein_is_sound_and_as_tight_as_intervals() {
-        let mut seed = 0x5eed_1234_abcd_ef01_u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x5eed_1234_abcd_ef01_u64);
         for case in 0..20_000 {
             let len = 2 + case % (MAX_COEFFS - 1);
             let scale = 10f64.powf(6.0 * next() - 3.0);

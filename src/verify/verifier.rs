@@ -741,11 +741,27 @@ struct CandidateCheck<'a> {
 
 /// The parts of one joint's error bounds over a span that do not depend on
 /// where it starts ([`CandidateCheck::error_parts`]).
+#[derive(Clone, Copy)]
 struct ErrorParts {
     /// The hull of the homogeneous bounds.
     hom: ErrorInterval,
     /// The input part plus the uniform slack, per direction.
     input: [Interval; DIRECTIONS],
+}
+
+impl ErrorParts {
+    const ZERO: ErrorParts = ErrorParts {
+        hom: ErrorInterval::ZERO,
+        input: [Interval::ZERO; DIRECTIONS],
+    };
+}
+
+/// The error bounds of every joint over one span and their parts
+/// ([`CandidateCheck::span_errors`]): the first `n` entries.
+struct SpanErrors {
+    errs: [ErrorInterval; MAX_DOF],
+    parts: [ErrorParts; MAX_DOF],
+    n: usize,
 }
 
 /// The first phase of a candidate: its own motion (committed + candidate).
@@ -834,18 +850,29 @@ impl<'a> CandidateCheck<'a> {
     /// The error bounds of every joint over `span` (each as
     /// [`CandidateCheck::error`]) and their parts, for
     /// [`CandidateCheck::back_errors`].
-    fn span_errors(&self, track: &Track<'_>, span: &Span) -> (Vec<ErrorInterval>, Vec<ErrorParts>) {
+    /// Per joint, the first `dof` entries (arrays on the stack: this runs for
+    /// every span).
+    fn span_errors(&self, track: &Track<'_>, span: &Span) -> SpanErrors {
         let v = self.ver;
         let n = v.model.dof();
         let last = span.k + span.count - 1;
         let (t0, t1) = (v.interval_times(span.k).0, v.interval_times(last).1);
-        let parts: Vec<ErrorParts> = (0..n)
-            .map(|j| self.error_parts(track, j, span.k, span.count))
-            .collect();
-        let errs = (0..n)
-            .map(|j| self.finish_error(track, j, &parts[j], t0, t1))
-            .collect();
-        (errs, parts)
+        // element by element (a zero fill first would be a memset per span)
+        let parts: [ErrorParts; MAX_DOF] = std::array::from_fn(|j| {
+            if j < n {
+                self.error_parts(track, j, span.k, span.count)
+            } else {
+                ErrorParts::ZERO
+            }
+        });
+        let errs = std::array::from_fn(|j| {
+            if j < n {
+                self.finish_error(track, j, &parts[j], t0, t1)
+            } else {
+                ErrorInterval::ZERO
+            }
+        });
+        SpanErrors { errs, parts, n }
     }
 
     /// The error bounds of every joint over the intervals
@@ -891,19 +918,21 @@ impl<'a> CandidateCheck<'a> {
         self.r.check_deadline()?;
         let v = self.ver;
         let span = v.span(k, count);
-        let (errs, parts) = self.span_errors(track, &span);
-        let (q, qd) = self.true_state(track, &span, &errs);
+        let se = self.span_errors(track, &span);
+        let (errs, parts) = (&se.errs[..se.n], &se.parts[..se.n]);
+        let (q_all, qd_all) = self.true_state(track, &span, errs);
+        let (q, qd) = (&q_all[..se.n], &qd_all[..se.n]);
         let v_stat = v.config.stationary_speed;
         debug_assert!(
             !(count == 1 && span.t0 >= track.t_still && qd.iter().all(|x| x.mag() <= v_stat)),
             "stationary intervals are cut off by run()"
         );
         // the link sets are only needed against a human or for the output
-        let lin = (want.sets || !self.r.v.human.curtains.is_empty()).then(|| self.link_sets(&q));
+        let lin = (want.sets || !self.r.v.human.curtains.is_empty()).then(|| self.link_sets(q));
         let clearance = lin
             .as_ref()
             .map_or(f64::INFINITY, |l| self.clearance(l, span.t1));
-        let limit = self.limits(&q, &qd);
+        let limit = self.limits(q, qd);
         let mut violation = limit.or_else(|| collision(clearance));
         // torques need the state inside the joint limits; a span with a
         // violation is bisected, and its torques are not needed
@@ -911,8 +940,8 @@ impl<'a> CandidateCheck<'a> {
             want.torque && limit != Some(Reason::JointLimit) && (count == 1 || violation.is_none());
         let held = (need_torque || want.sets).then(|| {
             let kb = self.reach_back(&span);
-            let back = (kb < span.k).then(|| self.back_errors(track, &span, kb, &parts));
-            self.held_inputs(track, &span, back.as_deref().unwrap_or(&errs))
+            let back = (kb < span.k).then(|| self.back_errors(track, &span, kb, parts));
+            self.held_inputs(track, &span, back.as_deref().unwrap_or(errs))
         });
         let mut torque = None;
         if let Some(held) = held.as_ref().filter(|_| need_torque) {
@@ -923,7 +952,7 @@ impl<'a> CandidateCheck<'a> {
         let set = if want.sets {
             let held = held.as_ref().expect("computed for sets");
             let lin = lin.as_ref().expect("built for sets");
-            Some(self.set_out(&span, (&q, &qd), torque.as_deref(), held, lin)?)
+            Some(self.set_out(&span, (q, qd), torque.as_deref(), held, lin)?)
         } else {
             None
         };
@@ -938,16 +967,17 @@ impl<'a> CandidateCheck<'a> {
     /// The true state over `span`: `q ⊆ q_des([t]) ⊖ E_e`,
     /// `q̇ ⊆ q̇_des([t]) ⊖ E_ė` with the span's error bounds `errs`, one box per
     /// trajectory piece active in the span and their hull (positions and
-    /// velocities are continuous, so the hull is sound over the joins).
+    /// velocities are continuous, so the hull is sound over the joins); the
+    /// first `dof` entries.
     fn true_state(
         &self,
         track: &Track<'_>,
         span: &Span,
         errs: &[ErrorInterval],
-    ) -> (Vec<Interval>, Vec<Interval>) {
+    ) -> ([Interval; MAX_DOF], [Interval; MAX_DOF]) {
         let n = self.ver.model.dof();
-        let mut q = vec![Interval::ZERO; n];
-        let mut qd = vec![Interval::ZERO; n];
+        let mut q = [Interval::ZERO; MAX_DOF];
+        let mut qd = [Interval::ZERO; MAX_DOF];
         track
             .timeline
             .visit_piece_ranges(span.t0, span.t1, [true, true, false], |p, des| {
