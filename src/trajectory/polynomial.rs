@@ -17,8 +17,10 @@
 //! previous one; the implementation ([`bernstein`]) runs them in
 //! midpoint–radius floats with a running error bound (every rounding adds
 //! `u|result|` to a radius that also carries the inputs' radii), which is as
-//! sound as outward-rounded interval arithmetic and about three times
-//! cheaper — the interval version is kept as its test reference:
+//! sound as outward-rounded interval arithmetic and cheaper (with the point
+//! queries moved to Horner's rule, the Bernstein work of a 4-candidate
+//! verification went from 0.82 to 0.44 M instructions) — the interval version
+//! is kept as its test reference:
 //!
 //! 1. The derivative's coefficients `c_j · j!/(j−k)!`: the integer factors are
 //!    exact; the product is enclosed by the one-ulp interval on the side given
@@ -447,9 +449,9 @@ struct Bernstein {
 /// step that happens to be exact costs no more than the interval version's
 /// one ulp. The radii themselves are float sums; their own rounding (at most
 /// `4·(3n + 2) ≤ 92` in a chain for `n ≤ 7`) is covered by one widening
-/// `ρ (1 + 2⁻⁴⁴)` at the end, and underflow by `64·TINY`. About a third of
-/// the instructions of the interval version ([`bernstein_intervals`], the
-/// test reference), as tight to rounding.
+/// `ρ (1 + 2⁻⁴⁴)` at the end, and underflow by `64·TINY`. No branch per
+/// operation, unlike the interval version ([`bernstein_intervals`], the test
+/// reference), and as tight to rounding.
 fn bernstein(p: &[Interval], a: f64, b: f64) -> Bernstein {
     const U: f64 = f64::EPSILON / 2.0;
     let n = p.len() - 1;
