@@ -111,7 +111,9 @@ pub fn link_transform<S: Scalar>(dh: &Dh, q: S) -> Transform<S> {
 
 /// `T ∘ A(θ)`, exploiting the DH structure: `R Rz(θ)` mixes two columns,
 /// `Rx(α)` permutes (right-angle twists) or mixes the other two, and the
-/// origin moves by `a·(c r₀ + s r₁) + d·r₂`.
+/// origin moves by `a·(c r₀ + s r₁) + d·r₂`. (`reach/frames.rs` repeats this
+/// structure in midpoint–radius floats for the linearisation; keep the two
+/// in step.)
 #[inline]
 fn compose_dh<S: Scalar>(t: &Transform<S>, dh: &Dh, s: S, c: S) -> Transform<S> {
     let r = &t.rot;
