@@ -241,16 +241,19 @@ proptest! {
         };
         let a = at * (t - w);
         let b = a + w;
+        let c = p.coeffs().to_vec();
         for order in 0..3 {
             let r = p.derivative_range(order, a, b);
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for tau in samples(a, b, 2000) {
-                let v = p.eval_derivative(order, tau);
-                lo = lo.min(v);
-                hi = hi.max(v);
+                // the exact value (double-double): the range may be tighter
+                // than a float evaluation's own rounding, never than this
+                let v = dd_eval(&c, order, tau);
+                prop_assert!(dd_inside(r, v), "order {order}: p({tau:e}) = {:e} outside {r:?}", v.hi);
+                lo = lo.min(v.hi);
+                hi = hi.max(v.hi);
             }
             let sampled = hi - lo;
-            prop_assert!(r.lo() <= lo && hi <= r.hi());
             // The samples miss an interior extreme by at most M·(spacing/2)²/2
             // per side, M = max |p^(order+2)|; beyond that, allow only rounding.
             let spacing = (b - a) / 2000.0;
