@@ -290,16 +290,30 @@ struct Joins {
     pulses: Vec<Pulse>,
 }
 
+/// A planned stop after a candidate's prefix and the bounds its check needs
+/// ([`CandidateCheck::plan_stop`]): the fields of its [`Track`].
+struct StopPlan {
+    /// The prefix followed by the stop, parsed.
+    full: Timeline,
+    /// The stop alone.
+    stop: Trajectory,
+    slack: Vec<[f64; DIRECTIONS]>,
+    pulses: Vec<Pulse>,
+    phases: Vec<InputPhases>,
+    nu_noise: Vec<f64>,
+    t_still: f64,
+}
+
 /// A desired trajectory under check with everything its error bounds need.
 struct Track<'t> {
     timeline: &'t Timeline,
     /// Uniform inflation per joint and direction.
-    slack: Vec<[f64; DIRECTIONS]>,
-    pulses: Vec<Pulse>,
+    slack: &'t [[f64; DIRECTIONS]],
+    pulses: &'t [Pulse],
     /// The disturbance bound per joint.
-    phases: Vec<InputPhases>,
+    phases: &'t [InputPhases],
     /// Extra width of the held `ν` (noise, integrator drift) per joint.
-    nu_noise: Vec<f64>,
+    nu_noise: &'t [f64],
     /// The desired motion is still from here on (s; `inf`: never).
     t_still: f64,
 }
@@ -836,7 +850,7 @@ impl<'a> CandidateCheck<'a> {
         let jr = &self.ver.reach.joints[j];
         let by: [f64; DIRECTIONS] = std::array::from_fn(|d| {
             let mut s = parts.input[d];
-            for p in &track.pulses {
+            for p in track.pulses {
                 if t1 < p.t_lo {
                     continue;
                 }
@@ -1225,18 +1239,32 @@ impl<'a> CandidateCheck<'a> {
         } else {
             to
         };
-        let end = (k_still..to)
-            .find(|&k| self.stationary_at(track, k))
-            .unwrap_or(to);
         let window = if want.sets { 1 } else { v.config.window.max(1) };
+        // the first stationary interval, looked for only once a window could
+        // reach it (a run that fails before never needs it; the windows are
+        // the same either way: none before this one can contain it)
+        let mut end: Option<usize> = None;
         let mut k = from;
-        while k < end {
-            let w = window.min(end - k);
+        loop {
+            let limit = end.unwrap_or(to);
+            if k >= limit {
+                break;
+            }
+            if end.is_none() && k + window > k_still {
+                end = Some(
+                    (k_still..to)
+                        .find(|&k| self.stationary_at(track, k))
+                        .unwrap_or(to),
+                );
+                continue;
+            }
+            let w = window.min(limit - k);
             if !self.check_tree(track, k, w, want, &mut run)? {
                 return Ok(run);
             }
             k += w;
         }
+        let end = end.unwrap_or(to);
         if end < to {
             run.stationary_time = Some(v.interval_times(end).0);
         }
@@ -1306,12 +1334,13 @@ impl<'a> CandidateCheck<'a> {
     fn head(&mut self, p: &Prefix, want: Want) -> Result<Run, VerifyError> {
         let v = self.ver;
         let (slack, pulses) = v.slack(&p.joins);
+        let phases: Vec<InputPhases> = p.w.iter().map(|&w| InputPhases::constant(w)).collect();
         let track = Track {
             timeline: &p.timeline,
-            slack,
-            pulses,
-            phases: p.w.iter().map(|&w| InputPhases::constant(w)).collect(),
-            nu_noise: p.nu_noise.clone(),
+            slack: &slack,
+            pulses: &pulses,
+            phases: &phases,
+            nu_noise: &p.nu_noise,
             t_still: f64::INFINITY,
         };
         self.run(&track, 0, p.k_stop, want)
@@ -1324,6 +1353,20 @@ impl<'a> CandidateCheck<'a> {
         t_b: f64,
         want: Want,
     ) -> Result<(Run, Trajectory), VerifyError> {
+        Ok(match self.plan_stop(p, t_b)? {
+            Ok(plan) => (self.check_stop(p, &plan, want)?, plan.stop),
+            Err(failed) => failed,
+        })
+    }
+
+    /// The stop with braking time `t_b` after the prefix and the bounds its
+    /// check needs (`W` for the stop phase, joins, slack), or the run that
+    /// fails at once (no `W` certified for the stop).
+    fn plan_stop(
+        &self,
+        p: &Prefix,
+        t_b: f64,
+    ) -> Result<Result<StopPlan, (Run, Trajectory)>, VerifyError> {
         let v = self.ver;
         let traj = p.timeline.trajectory();
         let end = traj.end_state()?;
@@ -1345,39 +1388,54 @@ impl<'a> CandidateCheck<'a> {
             Ok(d) => d,
             Err(_) => {
                 let t = v.interval_times(p.k_stop).0;
-                return Ok((Run::failed(Reason::SamplingLimit, t), stop));
+                return Ok(Err((Run::failed(Reason::SamplingLimit, t), stop)));
             }
         };
         // the desired motion is still from the end of the braking piece on
-        let braking_end = full.start(full.trajectory().pieces.len() - 1).hi();
-        let track = Track {
-            timeline: &full,
-            slack,
-            pulses,
-            phases: p
-                .w
-                .iter()
+        let t_still = full.start(full.trajectory().pieces.len() - 1).hi();
+        let phases =
+            p.w.iter()
                 .zip(&d.w)
                 .map(|(&before, &after)| InputPhases {
                     before,
                     after,
                     split: t_s,
                 })
-                .collect(),
-            nu_noise: d
-                .nu_noise
-                .iter()
-                .zip(&p.nu_noise)
-                .map(|(a, b)| a.max(*b))
-                .collect(),
-            t_still: braking_end,
+                .collect();
+        let nu_noise = d
+            .nu_noise
+            .iter()
+            .zip(&p.nu_noise)
+            .map(|(a, b)| a.max(*b))
+            .collect();
+        Ok(Ok(StopPlan {
+            full,
+            stop,
+            slack,
+            pulses,
+            phases,
+            nu_noise,
+            t_still,
+        }))
+    }
+
+    /// Checks the planned stop `plan` from the end of the prefix on.
+    fn check_stop(&mut self, p: &Prefix, plan: &StopPlan, want: Want) -> Result<Run, VerifyError> {
+        let v = self.ver;
+        let track = Track {
+            timeline: &plan.full,
+            slack: &plan.slack,
+            pulses: &plan.pulses,
+            phases: &plan.phases,
+            nu_noise: &plan.nu_noise,
+            t_still: plan.t_still,
         };
         let mut run = self.run(&track, p.k_stop, v.reach.steps, want)?;
         if run.violation.is_none() && run.stationary_time.is_none() {
             let t = v.interval_times(v.reach.steps - 1).0;
             run.violation = Some((Reason::NoStop, t));
         }
-        Ok((run, stop))
+        Ok(run)
     }
 
     /// The verdict on one candidate.
@@ -1449,12 +1507,25 @@ impl<'a> CandidateCheck<'a> {
         };
         let t_s = p.timeline.trajectory().total_duration();
         let mut failed: Option<(Run, Trajectory, f64)> = None;
+        // the latest probe that stopped in time, planned: usually the chosen one
+        let mut in_time: Option<(usize, StopPlan)> = None;
         let chosen = search_braking(grid, t_s, t_fail, |i| {
-            let (run, stop) = self.stop_run(&p, grid[i], quick)?;
-            Ok::<_, VerifyError>(match run.violation {
-                None => None,
-                Some((_, t)) => {
+            let plan = match self.plan_stop(&p, grid[i])? {
+                Ok(plan) => plan,
+                Err((run, stop)) => {
+                    let t = run.violation.map(|(_, t)| t);
                     failed = Some((run, stop, grid[i]));
+                    return Ok(t);
+                }
+            };
+            let run = self.check_stop(&p, &plan, quick)?;
+            Ok::<_, VerifyError>(match run.violation {
+                None => {
+                    in_time = Some((i, plan));
+                    None
+                }
+                Some((_, t)) => {
+                    failed = Some((run, plan.stop, grid[i]));
                     Some(t)
                 }
             })
@@ -1466,7 +1537,11 @@ impl<'a> CandidateCheck<'a> {
             head.merge(run);
             return Ok(verdict(head, Some(t_b), Some(stop)));
         };
-        let (tail, stop) = self.stop_run(&p, grid[chosen], want_all)?;
+        // the chosen stop in full (its plan kept from the probe)
+        let (tail, stop) = match in_time {
+            Some((i, plan)) if i == chosen => (self.check_stop(&p, &plan, want_all)?, plan.stop),
+            _ => self.stop_run(&p, grid[chosen], want_all)?,
+        };
         head.merge(tail);
         Ok(verdict(head, Some(grid[chosen]), Some(stop)))
     }
