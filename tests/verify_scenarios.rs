@@ -117,7 +117,11 @@ fn results_do_not_depend_on_the_thread_count() {
         r.compute_us = 0;
         serde_json::to_string(&r).unwrap()
     };
-    assert_eq!(run(1), run(4));
+    let one = run(1);
+    // several times: the threads race for the shared homogeneous bounds
+    for _ in 0..4 {
+        assert_eq!(one, run(4));
+    }
 }
 
 #[test]

@@ -28,6 +28,7 @@
 //! Any doubt is a failure: the verifier never answers *safe* without a proof.
 //! Results do not depend on the number of threads.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
@@ -250,9 +251,9 @@ pub const JOIN_ON_SAMPLE: f64 = 1e-9;
 struct Request {
     v: Validated,
     init: Vec<InitialError>,
-    /// Homogeneous error bounds per chunk of [`ERROR_CHUNK`] intervals
-    /// (`[chunk][joint][i]`), computed once on first use.
-    hom: Vec<OnceLock<Vec<Vec<ErrorInterval>>>>,
+    /// Homogeneous error bounds per chunk of [`ERROR_CHUNK`] intervals and
+    /// joint (index `chunk · dof + joint`), computed on first use.
+    hom: Vec<HomSlot>,
     /// The homogeneous bound over the whole horizon per joint and direction.
     state_bound: Vec<[f64; DIRECTIONS]>,
     /// When the computation gives up.
@@ -270,6 +271,15 @@ impl Request {
             _ => Ok(()),
         }
     }
+}
+
+/// One joint's homogeneous bounds over one chunk of intervals, computed once
+/// ([`Verifier::hom_chunk`]).
+#[derive(Default)]
+struct HomSlot {
+    /// Some thread has started computing them.
+    claimed: AtomicBool,
+    bounds: OnceLock<Vec<ErrorInterval>>,
 }
 
 /// A jump of the desired trajectory at a join that a sample may see late:
@@ -537,8 +547,8 @@ impl Verifier {
             .map(|(jr, x0)| jr.state_bound(x0))
             .collect();
         let request = Request {
-            hom: (0..self.reach.steps.div_ceil(ERROR_CHUNK))
-                .map(|_| OnceLock::new())
+            hom: (0..self.reach.steps.div_ceil(ERROR_CHUNK) * n)
+                .map(|_| HomSlot::default())
                 .collect(),
             v,
             init,
@@ -551,14 +561,7 @@ impl Verifier {
             .v
             .candidates
             .par_iter()
-            .map(|(name, plan)| {
-                CandidateCheck {
-                    ver: self,
-                    r: &request,
-                    data: Data::<Interval>::new(&self.model),
-                }
-                .verdict(name, plan)
-            })
+            .map(|(name, plan)| CandidateCheck::new(self, &request).verdict(name, plan))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(VerifyResponse {
             selected: verdicts.iter().position(|v| v.safe),
@@ -569,26 +572,45 @@ impl Verifier {
 
     /// The homogeneous error bounds of joint `j` over interval `k`.
     fn hom(&self, r: &Request, j: usize, k: usize) -> ErrorInterval {
-        self.hom_chunk(r, k / ERROR_CHUNK)[j][k % ERROR_CHUNK]
+        self.hom_chunk(r, k / ERROR_CHUNK, j)[k % ERROR_CHUNK]
     }
 
-    /// The homogeneous bounds of chunk `c` (intervals `c·ERROR_CHUNK ..`),
-    /// per joint, computed on first use.
-    fn hom_chunk<'r>(&self, r: &'r Request, c: usize) -> &'r [Vec<ErrorInterval>] {
-        r.hom[c].get_or_init(|| {
-            let first = c * ERROR_CHUNK;
-            let count = ERROR_CHUNK.min(self.reach.steps - first);
-            self.reach
-                .joints
-                .iter()
-                .zip(&r.init)
-                .map(|(jr, x0)| {
-                    let mut v = vec![ErrorInterval::ZERO; count];
-                    jr.homogeneous(x0, first, &mut v);
-                    v
-                })
-                .collect()
-        })
+    /// Joint `j`'s homogeneous bounds over chunk `c` (intervals
+    /// `c·ERROR_CHUNK ..`).
+    fn hom_joint(&self, r: &Request, c: usize, j: usize) -> Vec<ErrorInterval> {
+        let first = c * ERROR_CHUNK;
+        let count = ERROR_CHUNK.min(self.reach.steps - first);
+        let mut v = vec![ErrorInterval::ZERO; count];
+        self.reach.joints[j].homogeneous(&r.init[j], first, &mut v);
+        v
+    }
+
+    /// Joint `j`'s homogeneous bounds over chunk `c`, computed on first use.
+    /// Nobody waits for another thread's computation: a thread that finds
+    /// the slot claimed computes the chunk's unclaimed joints (those it
+    /// needs next) and then, if the slot is still empty, the slot itself (the
+    /// same values: the computation is deterministic; the first to publish
+    /// wins).
+    fn hom_chunk<'r>(&self, r: &'r Request, c: usize, j: usize) -> &'r [ErrorInterval] {
+        let n = self.model.dof();
+        let slot = &r.hom[c * n + j];
+        if let Some(v) = slot.bounds.get() {
+            return v;
+        }
+        if slot.claimed.swap(true, Ordering::AcqRel) {
+            for other in j + 1..n {
+                let s = &r.hom[c * n + other];
+                if !s.claimed.swap(true, Ordering::AcqRel) {
+                    let v = self.hom_joint(r, c, other);
+                    s.bounds.get_or_init(|| v);
+                }
+            }
+            if let Some(v) = slot.bounds.get() {
+                return v;
+            }
+        }
+        let v = self.hom_joint(r, c, j);
+        slot.bounds.get_or_init(|| v)
     }
 
     /// Start and end (s) of interval `k`, enclosing the exact `[kδ, (k+1)δ]`.
@@ -792,6 +814,15 @@ struct Prefix {
 }
 
 impl<'a> CandidateCheck<'a> {
+    /// The checks of a candidate of `r`, with their own scratch data.
+    fn new(ver: &'a Verifier, r: &'a Request) -> Self {
+        CandidateCheck {
+            ver,
+            r,
+            data: Data::new(&ver.model),
+        }
+    }
+
     /// The error bounds of joint `j` over the span of intervals `k .. k + count`.
     fn error(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorInterval {
         let v = self.ver;
@@ -828,7 +859,7 @@ impl<'a> CandidateCheck<'a> {
             // the rest of this chunk, read as one slice
             let (c, at) = (k / ERROR_CHUNK, k % ERROR_CHUNK);
             let upto = (to - c * ERROR_CHUNK).min(ERROR_CHUNK);
-            for e in &v.hom_chunk(self.r, c)[j][at..upto] {
+            for e in &v.hom_chunk(self.r, c, j)[at..upto] {
                 h = h.hull(e);
             }
             k = (c + 1) * ERROR_CHUNK;
