@@ -210,6 +210,10 @@ pub struct TrajectoryReport {
     pub cat1_stops: usize,
     /// Time spent with the brakes engaged, s.
     pub braked_s: f64,
+    /// Time some curtain's interruption was latched (reported, not yet
+    /// reset), s: the robot must stop for it (ISO 10218-1), whatever the
+    /// verifier proves.
+    pub latched_s: f64,
     /// Per cycle (with `trace`).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub cycle_trace: Vec<CycleRecord>,
@@ -840,6 +844,9 @@ impl<'s> Cell<'s> {
                     self.plant.step_held(self.h, &applied)?;
                 }
                 let (dmin, depth) = self.observe(t + self.h);
+                if self.curtains.iter().any(Curtain::latched) {
+                    self.report.latched_s += self.h;
+                }
                 if self.setup.trace && step + 1 == self.sub {
                     let q_des = self.drive.desired_state(t + self.h).q;
                     self.report.sample_trace.push(SampleRecord {

@@ -94,6 +94,12 @@ impl Curtain {
         self.latched.map(|t| (t_k - t).max(0.0))
     }
 
+    /// Whether an interruption is latched now (reported and not yet reset):
+    /// the robot must be, or be braking to, stationary (ISO 10218-1).
+    pub fn latched(&self) -> bool {
+        self.latched.is_some()
+    }
+
     /// Whether the person is at or past the plane now.
     pub fn interrupted(&self) -> bool {
         self.interrupted_now
@@ -125,16 +131,19 @@ mod tests {
         };
         step(&mut c, 1.5, 1.0);
         assert_eq!(c.since_interrupted(1.0), None);
+        assert!(!c.latched());
         step(&mut c, 0.9, 1.04); // crossed at 1.001
         assert_eq!(c.since_interrupted(1.04), None, "not yet reported");
         step(&mut c, 0.9, 1.2);
         let s = c.since_interrupted(1.2).unwrap();
+        assert!(c.latched());
         assert!((s - (1.2 - 1.051)).abs() < 1e-9, "{s}");
         // the person steps back: the latch holds for `reset_after`
         step(&mut c, 1.5, 1.6);
         assert!(c.since_interrupted(1.6).is_some());
         step(&mut c, 1.5, 1.8);
         assert_eq!(c.since_interrupted(1.8), None, "reset after 0.5 s clear");
+        assert!(!c.latched());
         assert_eq!((c.interruptions, c.resets), (1, 1));
     }
 }

@@ -146,6 +146,11 @@ struct Target {
     /// Scenario file (default: the built-in paper scenario, config/scenarios/paper.toml).
     #[arg(long)]
     scenario: Option<String>,
+    /// Give every trajectory this person script instead of its pair's (e.g.
+    /// `nobody`: the paper's scene as its eq. 7 defines it, the curtain's set
+    /// of a person who may be at the plane every cycle and nobody crossing).
+    #[arg(long)]
+    person: Option<String>,
     /// Append every answered request as a JSON line to this file (with its
     /// service time and verdicts): a recorded request mix.
     #[arg(long)]
@@ -274,6 +279,12 @@ fn session(rt: &tokio::runtime::Runtime, t: &Target) -> Result<Session, String> 
         Some(p) => Scenario::load(p).map_err(|e| e.to_string())?,
         None => Scenario::paper(),
     };
+    let scenario = match &t.person {
+        Some(name) => scenario
+            .with_person(name)
+            .map_err(|e| format!("--person: {e}"))?,
+        None => scenario,
+    };
     let model = Arc::new(RobotModel::puma560());
     let faults = match &t.faults {
         Some(spec) => parse_faults(spec)?,
@@ -382,7 +393,13 @@ fn table1(rt: &tokio::runtime::Runtime, a: Table1Args) -> Result<ExitCode, Strin
         });
     }
     summarise(&mut reports);
-    let md = markdown(&reports, &machine());
+    let mut foot = machine();
+    if let Some(p) = &a.target.person {
+        foot = format!(
+            "People: the script {p:?} on every trajectory (`--person`), not the pairs' own.\n{foot}"
+        );
+    }
+    let md = markdown(&reports, &foot);
     println!("{md}");
     if let Some(p) = &a.markdown {
         std::fs::write(p, &md).map_err(|e| format!("--markdown {p}: {e}"))?;

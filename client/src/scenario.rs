@@ -237,6 +237,25 @@ impl Scenario {
         self.script.iter().find(|s| s.name == name)
     }
 
+    /// The same scenario with every trajectory's person replaced by the
+    /// script `name` (both directions of every pair). `nobody` gives the
+    /// paper's scene as its eq. (7) defines it: the curtain's set of a person
+    /// who may be at the plane, every cycle, and nobody crossing. Fails with
+    /// the names there are when the scenario has no such script.
+    pub fn with_person(mut self, name: &str) -> Result<Scenario, String> {
+        if self.script(name).is_none() {
+            let names: Vec<&str> = self.script.iter().map(|s| s.name.as_str()).collect();
+            return Err(format!(
+                "no person script named {name:?} (the scenario has {})",
+                names.join(", ")
+            ));
+        }
+        for p in &mut self.pair {
+            p.scripts = [name.to_string(), name.to_string()];
+        }
+        Ok(self)
+    }
+
     /// The run named `name`.
     pub fn run_named(&self, name: &str) -> Option<&RunSettings> {
         self.run.iter().find(|r| r.name.eq_ignore_ascii_case(name))
@@ -376,6 +395,18 @@ mod tests {
         assert_eq!(s.run_named("A").unwrap().candidates.len(), 2);
         assert_eq!(s.run_named("D").unwrap().candidates.len(), 4);
         assert!(s.run_named("E").unwrap().cycle <= 0.02);
+    }
+
+    #[test]
+    fn one_person_for_every_trajectory_replaces_the_pairs_scripts() {
+        let s = Scenario::paper().with_person("nobody").unwrap();
+        assert!(s.pair.iter().all(|p| p.scripts == ["nobody", "nobody"]));
+        assert_eq!(s.pair.len(), 8, "the trajectories stay");
+        let e = Scenario::paper().with_person("dancer").unwrap_err();
+        assert!(
+            e.contains("no person script named \"dancer\"") && e.contains("nobody, "),
+            "{e}"
+        );
     }
 
     #[test]

@@ -55,6 +55,12 @@ pub struct Summary {
     /// … over the completed trajectories with a crossing, %: the robot
     /// stops while someone is inside and waits for the reset.
     pub duration_increase_crossed_pct: Option<f64>,
+    /// Average over the trajectories every run completed of the duration
+    /// increase less the time the curtain was latched, %: what is left when
+    /// the stops ISO 10218-1 demands while someone is inside are taken out
+    /// (braking, waiting for a verified restart, slower candidates, the
+    /// verifier's margins). Negative where the robot moved on while latched.
+    pub duration_increase_unlatched_pct: Option<f64>,
     /// Mean service time per major step, ms.
     pub service_mean_ms: f64,
     /// Its standard deviation, ms.
@@ -150,6 +156,15 @@ pub fn summarise(runs: &mut [RunReport]) {
             .filter(|t| common.contains(&t.name))
             .filter_map(inc)
             .collect();
+        let unlatched: Vec<f64> = r
+            .trajectories
+            .iter()
+            .filter(|t| common.contains(&t.name))
+            .filter_map(|t| {
+                t.duration
+                    .map(|d| 100.0 * (d - t.latched_s - t.nominal) / t.nominal)
+            })
+            .collect();
         let split = |crossed: bool| -> Option<f64> {
             let v: Vec<f64> = r
                 .trajectories
@@ -180,6 +195,8 @@ pub fn summarise(runs: &mut [RunReport]) {
                 .then(|| all.iter().sum::<f64>() / all.len() as f64),
             duration_increase_uncrossed_pct: split(false),
             duration_increase_crossed_pct: split(true),
+            duration_increase_unlatched_pct: (!unlatched.is_empty())
+                .then(|| unlatched.iter().sum::<f64>() / unlatched.len() as f64),
             service_mean_ms: sm,
             service_std_ms: ss,
             service_p99_ms: p99(&service),
@@ -278,6 +295,11 @@ pub fn markdown(runs: &[RunReport], machine: &str) -> String {
         &mut out,
         "ours: … where someone crossed it (stop, wait for the reset)",
         &|r| pct(r.summary.duration_increase_crossed_pct),
+    );
+    row(
+        &mut out,
+        "ours: duration increase less the time the curtain was latched (all runs completed)",
+        &|r| pct(r.summary.duration_increase_unlatched_pct),
     );
     row(
         &mut out,
@@ -428,7 +450,10 @@ mod tests {
             run(
                 "B",
                 vec![
-                    traj("t1", 2.0, Some(2.2), &[500]),
+                    TrajectoryReport {
+                        latched_s: 0.1,
+                        ..traj("t1", 2.0, Some(2.2), &[500])
+                    },
                     traj("t2", 1.0, Some(1.5), &[500]),
                 ],
             ),
@@ -441,10 +466,19 @@ mod tests {
         assert!((b.duration_increase_common_pct.unwrap() - 10.0).abs() < 1e-9);
         assert!((b.duration_increase_pct.unwrap() - 30.0).abs() < 1e-9);
         assert!((a.service_mean_ms - 2.0).abs() < 1e-12);
+        // t1 of B was latched 0.1 s of its 2.2 s: 5 % of the 10 % remain
+        assert!((b.duration_increase_unlatched_pct.unwrap() - 5.0).abs() < 1e-9);
+        assert!((a.duration_increase_unlatched_pct.unwrap() - 50.0).abs() < 1e-9);
         assert!((a.service_std_ms - 1.0).abs() < 1e-12);
         let md = markdown(&runs, "machine");
         assert!(
             md.contains("| **ours**: completed | 1 / 2 | 2 / 2 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains(
+                "less the time the curtain was latched (all runs completed) | 50.0 % | 5.0 % |"
+            ),
             "{md}"
         );
     }

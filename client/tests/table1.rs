@@ -98,11 +98,19 @@ fn a_short_table_one_completes_without_contact_and_a_crossing_person_stops_the_r
             "run {run_name}: {:?}",
             nobody.stops
         );
+        assert_eq!(nobody.latched_s, 0.0, "run {run_name}: nothing to latch");
         for r in [enter, reach] {
             let what = format!("run {run_name}, {}", r.name);
             assert!(
                 r.interruptions >= 1 && r.resets >= 1,
                 "{what}: the curtain saw nothing"
+            );
+            // latched from the report until the zone has been clear for
+            // `reset_after`, and the robot could not finish inside it
+            assert!(
+                r.latched_s >= scenario.cell.reset_after && r.latched_s < r.duration.unwrap(),
+                "{what}: latched {} s",
+                r.latched_s
             );
             // the person crossed: the robot braked and waited, stationary,
             // until the zone was confirmed empty again
@@ -194,6 +202,19 @@ fn the_table1_command_writes_its_report() {
     assert!(!bad.status.success());
     assert!(
         String::from_utf8_lossy(&bad.stderr).contains("--runs: the scenario has no run \"Z\""),
+        "{}",
+        String::from_utf8_lossy(&bad.stderr)
+    );
+    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
+        .args(["table1", "--serve", "--person", "dancer"])
+        .arg("--set")
+        .arg(format!("table.path={}", dir.join("t.rgcells").display()))
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(
+        String::from_utf8_lossy(&bad.stderr)
+            .contains("--person: no person script named \"dancer\""),
         "{}",
         String::from_utf8_lossy(&bad.stderr)
     );
