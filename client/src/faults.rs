@@ -1,6 +1,6 @@
 //! Faults injected into a run (`--faults kill@1.0,restart@1.6,slow@2.0:0.5,drop@3.0`,
 //! seconds after each trajectory's start): the in-process service killed
-//! (its task aborted) and restarted on the same address, answers delayed
+//! (its runtime shut down, open connections with it) and restarted on the same address, answers delayed
 //! past the major cycle ("slowed"), the verify stream dropped. The cell must
 //! keep executing its last verified path, end stationary, and touch nobody;
 //! each event is counted in the report.

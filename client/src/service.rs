@@ -10,38 +10,44 @@ use reachguard::service::Server;
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 use tokio::net::TcpListener;
-use tokio::sync::oneshot;
 
-/// A service started in-process; stopped when dropped.
+/// A service started in-process, on a tokio runtime of its own so that a
+/// kill takes its connections down with it; killed when dropped.
 pub struct InProcess {
     /// Its address.
     pub addr: SocketAddr,
     config: ServiceConfig,
-    stop: Option<oneshot::Sender<()>>,
-    task: Option<tokio::task::JoinHandle<()>>,
+    running: Option<Running>,
+}
+
+/// The runtime a started service runs on, and its server task.
+struct Running {
+    runtime: tokio::runtime::Runtime,
+    task: tokio::task::JoinHandle<()>,
 }
 
 impl Drop for InProcess {
     fn drop(&mut self) {
-        if let Some(s) = self.stop.take() {
-            let _ = s.send(());
-        }
+        self.kill();
     }
 }
 
 impl InProcess {
-    /// Kills the service abruptly (its task aborted: listeners and open
-    /// streams close without a goodbye), as a crash would.
+    /// Kills the service abruptly, as a crash would: its runtime is shut
+    /// down without waiting, so every task — the listeners and each
+    /// connection's, open streams included — is dropped and its sockets close
+    /// without a goodbye. (Aborting the server task alone would leave the
+    /// connection tasks it spawned answering.)
     pub fn kill(&mut self) {
-        self.stop = None;
-        if let Some(t) = self.task.take() {
-            t.abort();
+        if let Some(r) = self.running.take() {
+            r.task.abort();
+            r.runtime.shutdown_background();
         }
     }
 
     /// Whether it is running.
     pub fn running(&self) -> bool {
-        self.task.as_ref().is_some_and(|t| !t.is_finished())
+        self.running.as_ref().is_some_and(|r| !r.task.is_finished())
     }
 
     /// Starts it again on the same address (after [`InProcess::kill`]); it
@@ -61,30 +67,36 @@ impl InProcess {
                 Err(e) => return Err(format!("rebind {}: {e}", self.addr)),
             }
         };
-        let (stop, task) = spawn(self.config.clone(), listener);
-        self.stop = Some(stop);
-        self.task = Some(task);
+        self.running = Some(spawn(self.config.clone(), listener)?);
         Ok(())
     }
 }
 
-fn spawn(
-    config: ServiceConfig,
-    listener: TcpListener,
-) -> (oneshot::Sender<()>, tokio::task::JoinHandle<()>) {
-    let (tx, rx) = oneshot::channel::<()>();
+fn spawn(config: ServiceConfig, listener: TcpListener) -> Result<Running, String> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .thread_name("in-process-service")
+        .enable_all()
+        .build()
+        .map_err(|e| format!("the in-process service's runtime: {e}"))?;
+    // the listener was bound on the caller's runtime: hand its socket over
+    let std_listener = listener
+        .into_std()
+        .map_err(|e| format!("the in-process service's listener: {e}"))?;
     let server = Server::new(config);
-    let task = tokio::spawn(async move {
-        if let Err(e) = server
-            .run(listener, None, async {
-                let _ = rx.await;
-            })
-            .await
-        {
+    let task = runtime.spawn(async move {
+        let listener = match TcpListener::from_std(std_listener) {
+            Ok(l) => l,
+            Err(e) => {
+                eprintln!("the in-process service's listener: {e}");
+                return;
+            }
+        };
+        if let Err(e) = server.run(listener, None, std::future::pending()).await {
             eprintln!("the in-process service stopped: {e}");
         }
     });
-    (tx, task)
+    Ok(Running { runtime, task })
 }
 
 /// Starts the real service with the built-in configuration plus
@@ -100,12 +112,11 @@ pub async fn serve(overrides: &[String]) -> Result<InProcess, String> {
         .await
         .map_err(|e| format!("bind 127.0.0.1:0: {e}"))?;
     let addr = listener.local_addr().map_err(|e| e.to_string())?;
-    let (stop, task) = spawn(config.clone(), listener);
+    let running = spawn(config.clone(), listener)?;
     Ok(InProcess {
         addr,
         config,
-        stop: Some(stop),
-        task: Some(task),
+        running: Some(running),
     })
 }
 
