@@ -143,6 +143,43 @@ impl SupportForm {
     }
 }
 
+impl SupportForm {
+    /// A form holding every `a` of every form in `forms` (non-empty): the
+    /// componentwise hull of their `mid ± rad` boxes, rounded outward, with
+    /// the largest `mag`.
+    fn hull<'f>(forms: impl IntoIterator<Item = &'f SupportForm>) -> SupportForm {
+        let mut lo = [f64::INFINITY; ERR_DIM];
+        let mut hi = [f64::NEG_INFINITY; ERR_DIM];
+        let mut mag = [0.0f64; ERR_DIM];
+        for f in forms {
+            for i in 0..ERR_DIM {
+                lo[i] = lo[i].min(round_down(f.mid[i] - f.rad[i]));
+                hi[i] = hi[i].max(round_up(f.mid[i] + f.rad[i]));
+                mag[i] = mag[i].max(f.mag[i]);
+            }
+        }
+        let a: IVec3 =
+            IVec3::from_fn(|i, _| Interval::new(lo[i], hi[i]).unwrap_or(Interval::ENTIRE));
+        let mut h = SupportForm::new(&a);
+        for i in 0..ERR_DIM {
+            h.mag[i] = h.mag[i].max(mag[i]);
+        }
+        h
+    }
+}
+
+/// The forms of a block of [`HOM_BLOCK`] intervals: every segment's
+/// transition along a direction lies in `a ⊕ af` (the hull of the
+/// segments' chords — their ends — plus the hull of their deviations).
+#[derive(Clone, Copy, Debug)]
+struct BlockForms {
+    a: SupportForm,
+    af: SupportForm,
+}
+
+/// Intervals per block of [`JointErrorReach::homogeneous_block`].
+pub const HOM_BLOCK: usize = 8;
+
 /// The relative widening of [`SupportForm::box_support`], `2⁻⁴⁸` (≥ 2γ₁₀).
 const SUPPORT_ERR: f64 = 3.552713678800501e-15;
 
@@ -269,6 +306,8 @@ pub struct JointErrorReach {
     /// Support forms per segment, in time order (`segments_per_interval` per
     /// grid interval).
     segments: Vec<[Forms; DIRECTIONS]>,
+    /// Per block of [`HOM_BLOCK`] intervals, the hull of its segments' forms.
+    blocks: Vec<[BlockForms; DIRECTIONS]>,
     segments_per_interval: usize,
     input: InputTable,
     /// Sampled law: `pulse[d][h]` bounds the response along `d`, at any time
@@ -760,6 +799,7 @@ impl JointErrorReach {
                 jump_gain[k] = jump_gain[k].max((sum * Interval::point(open_loop)).hi());
             }
         }
+        let blocks = Self::block_forms(&segments, segments_per_interval, steps);
         JointErrorReach {
             kp,
             kv,
@@ -768,6 +808,7 @@ impl JointErrorReach {
             state_gain,
             input_gain,
             segments,
+            blocks,
             segments_per_interval,
             input,
             pulse,
@@ -776,6 +817,58 @@ impl JointErrorReach {
             sample_time,
             steps,
         }
+    }
+
+    /// The hull forms of every block of [`HOM_BLOCK`] intervals. A block's
+    /// intervals read the segment-start forms `a0` of their segments and of
+    /// the segment after the block (or the last `a1`), the ends `a1` and the
+    /// deviations `af`; the hull holds all of them.
+    fn block_forms(
+        segments: &[[Forms; DIRECTIONS]],
+        spi: usize,
+        steps: usize,
+    ) -> Vec<[BlockForms; DIRECTIONS]> {
+        (0..steps.div_ceil(HOM_BLOCK))
+            .map(|b| {
+                let g0 = b * HOM_BLOCK * spi;
+                let g1 = ((b + 1) * HOM_BLOCK).min(steps) * spi;
+                std::array::from_fn(|d| {
+                    let ends = segments[g0..g1]
+                        .iter()
+                        .flat_map(|f| [&f[d].a0, &f[d].a1])
+                        .chain(segments.get(g1).map(|f| &f[d].a0));
+                    BlockForms {
+                        a: SupportForm::hull(ends),
+                        af: SupportForm::hull(segments[g0..g1].iter().map(|f| &f[d].af)),
+                    }
+                })
+            })
+            .collect()
+    }
+
+    /// Homogeneous bounds over the whole block `b` of [`HOM_BLOCK`]
+    /// intervals (`b·HOM_BLOCK ..`, the last block possibly shorter): one
+    /// pair of box supports per direction instead of two per interval. They
+    /// hold the hull of [`JointErrorReach::homogeneous`] over the block's
+    /// intervals, looser by how much the transition changes within it.
+    pub fn homogeneous_block(&self, x0: &InitialError, b: usize) -> ErrorInterval {
+        let (m, r) = x0.as_box();
+        let blk = &self.blocks[b];
+        let iv = |d: usize| {
+            let (ha, la) = blk[d].a.box_support(&m, &r);
+            let (hf, lf) = blk[d].af.box_support(&m, &r);
+            Interval::new(round_down(la + lf), round_up(ha + hf)).unwrap_or(Interval::ENTIRE)
+        };
+        ErrorInterval {
+            e: iv(0),
+            ed: iv(1),
+            feedback: iv(2),
+        }
+    }
+
+    /// Number of blocks of [`HOM_BLOCK`] intervals.
+    pub fn blocks(&self) -> usize {
+        self.blocks.len()
     }
 
     /// Homogeneous bounds (the response to the initial box alone, no input)
@@ -1408,6 +1501,62 @@ mod tests {
                         iv.get(d).mag() <= sb[d] + 0.7 * j.input_gain[d] * (1.0 + 1e-12),
                         "dt={dt} ts={ts} d={d}"
                     );
+                }
+            }
+        }
+    }
+
+    /// A block's bounds hold the hull of its intervals' bounds (every clock,
+    /// PD and PID, boxes of every size and sign), and past the first
+    /// blocks they are not much wider than that hull.
+    #[test]
+    fn block_bounds_hold_their_intervals() {
+        let boxes = [
+            ([0.0, 2e-3, -0.01], [0.0, 1e-4, 1e-3]),
+            ([1e-3, -5e-2, 0.3], [1e-6, 1e-3, 0.02]),
+            ([0.0, 0.0, 0.0], [0.0, 1e-6, 1e-5]),
+        ];
+        for (dt, ts) in CLOCKS {
+            let steps = (1.0 / dt) as usize + 3; // a short last block
+            for (kp, kv, ki) in [(5.0, 60.0, 0.0), (400.0, 20.0, 0.0), (100.0, 20.0, 50.0)] {
+                let reach = ErrorReach::new(&[kp], &[kv], &[ki], dt, steps, ts).unwrap();
+                let j = &reach.joints[0];
+                assert_eq!(j.blocks(), steps.div_ceil(HOM_BLOCK));
+                for (c, r) in boxes {
+                    let init = InitialError {
+                        center: c.map(Interval::point),
+                        radius: r,
+                    };
+                    let mut hom = vec![ErrorInterval::ZERO; steps];
+                    j.homogeneous(&init, 0, &mut hom);
+                    for b in 0..j.blocks() {
+                        let ks = b * HOM_BLOCK..((b + 1) * HOM_BLOCK).min(steps);
+                        let exact = hom[ks.clone()]
+                            .iter()
+                            .skip(1)
+                            .fold(hom[ks.start], |h, e| h.hull(e));
+                        let blk = j.homogeneous_block(&init, b);
+                        for d in 0..DIRECTIONS {
+                            let (x, y) = (exact.get(d), blk.get(d));
+                            let what = format!(
+                                "dt={dt} ts={ts} k=({kp},{kv},{ki}) box={c:?} block {b} d={d}"
+                            );
+                            assert!(
+                                y.lo() <= x.lo() && x.hi() <= y.hi(),
+                                "{what}: {y:?} does not hold {x:?}"
+                            );
+                            // with the paper's gains (poles −0.08 and −60 /s) a
+                            // block from 0.1 s on is at most 20 % (and 1e-12)
+                            // wider than its intervals' hull; oscillating
+                            // gains change more within a block
+                            if kp == 5.0 && b as f64 * HOM_BLOCK as f64 * dt >= 0.1 {
+                                assert!(
+                                    y.width() <= 1.2 * x.width() + 1e-12,
+                                    "{what}: {y:?} against {x:?}"
+                                );
+                            }
+                        }
+                    }
                 }
             }
         }

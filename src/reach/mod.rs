@@ -23,8 +23,8 @@ pub use cartesian::{
     PointEnclosure, link_enclosures,
 };
 pub use error_dynamics::{
-    DIRECTIONS, ERR_DIM, ErrorInterval, ErrorReach, InitialError, InputPhases, JointErrorReach,
-    ReachError,
+    DIRECTIONS, ERR_DIM, ErrorInterval, ErrorReach, HOM_BLOCK, InitialError, InputPhases,
+    JointErrorReach, ReachError,
 };
 pub use expm::{ExpmError, Taylor};
 pub use sampled::{

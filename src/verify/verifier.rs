@@ -43,7 +43,7 @@ use super::wire::{
 use crate::cells::{CellError, CellTable, TorqueEngine};
 use crate::interval::Interval;
 use crate::reach::{
-    CartesianModel, DIRECTIONS, ErrorEnvelope, ErrorInterval, ErrorReach, InitialError,
+    CartesianModel, DIRECTIONS, ErrorEnvelope, ErrorInterval, ErrorReach, HOM_BLOCK, InitialError,
     InputPhases, Linearization, MotionBounds, ReachError, SampledControl,
 };
 use crate::robot::{Data, MAX_DOF, RobotModel};
@@ -254,6 +254,9 @@ struct Request {
     /// Homogeneous error bounds per chunk of [`ERROR_CHUNK`] intervals and
     /// joint (index `chunk · dof + joint`), computed on first use.
     hom: Vec<HomSlot>,
+    /// Homogeneous error bounds per block of [`HOM_BLOCK`] intervals and
+    /// joint (index `block · dof + joint`), computed on first use.
+    blocks: Vec<OnceLock<ErrorInterval>>,
     /// The homogeneous bound over the whole horizon per joint and direction.
     state_bound: Vec<[f64; DIRECTIONS]>,
     /// When the computation gives up.
@@ -550,6 +553,9 @@ impl Verifier {
             hom: (0..self.reach.steps.div_ceil(ERROR_CHUNK) * n)
                 .map(|_| HomSlot::default())
                 .collect(),
+            blocks: (0..self.reach.steps.div_ceil(HOM_BLOCK) * n)
+                .map(|_| OnceLock::new())
+                .collect(),
             v,
             init,
             state_bound,
@@ -570,9 +576,25 @@ impl Verifier {
         })
     }
 
-    /// The homogeneous error bounds of joint `j` over interval `k`.
-    fn hom(&self, r: &Request, j: usize, k: usize) -> ErrorInterval {
-        self.hom_chunk(r, k / ERROR_CHUNK, j)[k % ERROR_CHUNK]
+    /// Joint `j`'s homogeneous bounds over interval `k`: from its chunk when
+    /// that is cached, otherwise computed for `k` alone (not cached).
+    fn hom_single(&self, r: &Request, j: usize, k: usize) -> ErrorInterval {
+        let n = self.model.dof();
+        let c = k / ERROR_CHUNK;
+        if let Some(v) = r.hom[c * n + j].bounds.get() {
+            return v[k % ERROR_CHUNK];
+        }
+        let mut one = [ErrorInterval::ZERO];
+        self.reach.joints[j].homogeneous(&r.init[j], k, &mut one);
+        one[0]
+    }
+
+    /// Joint `j`'s homogeneous bounds over block `b` of [`HOM_BLOCK`]
+    /// intervals, computed on first use (cheap: a racing thread computes the
+    /// same value).
+    fn hom_block(&self, r: &Request, j: usize, b: usize) -> ErrorInterval {
+        let n = self.model.dof();
+        *r.blocks[b * n + j].get_or_init(|| self.reach.joints[j].homogeneous_block(&r.init[j], b))
     }
 
     /// Joint `j`'s homogeneous bounds over chunk `c` (intervals
@@ -823,48 +845,86 @@ impl<'a> CandidateCheck<'a> {
         }
     }
 
-    /// The error bounds of joint `j` over the span of intervals `k .. k + count`.
-    fn error(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorInterval {
-        let v = self.ver;
-        let parts = self.error_parts(track, j, k, count);
-        let last = k + count - 1;
-        let (t0, t1) = (v.interval_times(k).0, v.interval_times(last).1);
-        self.finish_error(track, j, &parts, t0, t1)
-    }
-
     /// The parts of joint `j`'s error bounds over the span `k .. k + count`
     /// that do not depend on where the span starts: the hull of the
     /// homogeneous bounds, and the input part (which grows with `k`: the last
     /// interval's bounds the span) plus the uniform slack.
     fn error_parts(&self, track: &Track<'_>, j: usize, k: usize, count: usize) -> ErrorParts {
-        let v = self.ver;
-        let jr = &v.reach.joints[j];
-        let last = k + count - 1;
         ErrorParts {
             hom: self.hom_hull(j, k, k + count),
-            input: std::array::from_fn(|d| {
-                Interval::point(jr.input(last, d, &track.phases[j]))
-                    + Interval::point(track.slack[j][d])
-            }),
+            input: self.input_part(track, j, k + count - 1),
         }
     }
 
-    /// The hull of joint `j`'s homogeneous bounds over the intervals `from..to`
-    /// (`from < to`).
+    /// The input part of joint `j`'s error bounds over a span ending with
+    /// interval `last`, plus the uniform slack.
+    fn input_part(&self, track: &Track<'_>, j: usize, last: usize) -> [Interval; DIRECTIONS] {
+        let jr = &self.ver.reach.joints[j];
+        std::array::from_fn(|d| {
+            Interval::point(jr.input(last, d, &track.phases[j]))
+                + Interval::point(track.slack[j][d])
+        })
+    }
+
+    /// The error bounds of joint `j` over interval `k` alone (those of a
+    /// span of one: [`CandidateCheck::error_parts`] finished), its
+    /// homogeneous part from the chunk cache when that is filled and
+    /// computed for this interval only otherwise (the same values).
+    fn error_single(&self, track: &Track<'_>, j: usize, k: usize) -> ErrorInterval {
+        let v = self.ver;
+        let parts = ErrorParts {
+            hom: v.hom_single(self.r, j, k),
+            input: self.input_part(track, j, k),
+        };
+        let (t0, t1) = v.interval_times(k);
+        self.finish_error(track, j, &parts, t0, t1)
+    }
+
+    /// Bounds holding [`CandidateCheck::error_single`] of joint `j` over
+    /// interval `k`, from the homogeneous bound of its whole block (cheaper,
+    /// looser).
+    fn error_in_block(&self, track: &Track<'_>, j: usize, k: usize) -> ErrorInterval {
+        let v = self.ver;
+        let parts = ErrorParts {
+            hom: v.hom_block(self.r, j, k / HOM_BLOCK),
+            input: self.input_part(track, j, k),
+        };
+        let (t0, t1) = v.interval_times(k);
+        self.finish_error(track, j, &parts, t0, t1)
+    }
+
+    /// A bound holding joint `j`'s homogeneous bounds over the intervals
+    /// `from..to` (`from < to`). A single interval, and the intervals of the
+    /// first chunk (where the fast mode of the error still decays), take the
+    /// hull of the exact per-interval bounds; the rest of a longer span takes
+    /// the block bounds of the blocks it touches (one pair of supports per
+    /// block and direction; looser by the change within a block and by the
+    /// intervals of those blocks outside the span).
     fn hom_hull(&self, j: usize, from: usize, to: usize) -> ErrorInterval {
         let v = self.ver;
-        let mut h = v.hom(self.r, j, from);
-        let mut k = from + 1;
-        while k < to {
+        let split = if to - from > 1 {
+            from.max(ERROR_CHUNK).min(to)
+        } else {
+            to
+        };
+        let mut h: Option<ErrorInterval> = None;
+        let mut k = from;
+        while k < split {
             // the rest of this chunk, read as one slice
             let (c, at) = (k / ERROR_CHUNK, k % ERROR_CHUNK);
-            let upto = (to - c * ERROR_CHUNK).min(ERROR_CHUNK);
+            let upto = (split - c * ERROR_CHUNK).min(ERROR_CHUNK);
             for e in &v.hom_chunk(self.r, c, j)[at..upto] {
-                h = h.hull(e);
+                h = Some(h.map_or(*e, |h| h.hull(e)));
             }
             k = (c + 1) * ERROR_CHUNK;
         }
-        h
+        if split < to {
+            for b in split / HOM_BLOCK..=(to - 1) / HOM_BLOCK {
+                let e = v.hom_block(self.r, j, b);
+                h = Some(h.map_or(e, |h| h.hull(&e)));
+            }
+        }
+        h.expect("a span has at least one interval")
     }
 
     /// Joint `j`'s error bounds from `parts` over a span from `t0` to `t1`
@@ -892,8 +952,8 @@ impl<'a> CandidateCheck<'a> {
         parts.hom.inflate(by)
     }
 
-    /// The error bounds of every joint over `span` (each as
-    /// [`CandidateCheck::error`]) and their parts, for
+    /// The error bounds of every joint over `span` (each
+    /// [`CandidateCheck::error_parts`] finished) and their parts, for
     /// [`CandidateCheck::back_errors`].
     /// Per joint, the first `dof` entries (arrays on the stack: this runs for
     /// every span).
@@ -922,9 +982,10 @@ impl<'a> CandidateCheck<'a> {
 
     /// The error bounds of every joint over the intervals
     /// `kb .. span.k + span.count` (`kb < span.k`) from the span's `parts`:
-    /// equal to [`CandidateCheck::error`] over them (the same last interval,
-    /// so the same input part; the homogeneous hull widened by the intervals
-    /// before the span, the pulses bounded from `kb` on).
+    /// bounds holding those of a span over them (the same last interval, so
+    /// the same input part; the homogeneous part widened by the intervals
+    /// before the span — for a longer span from the blocks of the whole
+    /// range —, the pulses bounded from `kb` on).
     fn back_errors(
         &self,
         track: &Track<'_>,
@@ -939,8 +1000,15 @@ impl<'a> CandidateCheck<'a> {
             .iter()
             .enumerate()
             .map(|(j, p)| {
+                // a longer span's bounds come from blocks: widen over the
+                // whole range (blocks again); a single interval's stay exact
+                let hom = if span.count > 1 {
+                    self.hom_hull(j, kb, span.k + span.count)
+                } else {
+                    p.hom.hull(&self.hom_hull(j, kb, span.k))
+                };
                 let wide = ErrorParts {
-                    hom: p.hom.hull(&self.hom_hull(j, kb, span.k)),
+                    hom,
                     input: p.input,
                 };
                 self.finish_error(track, j, &wide, tb, t1)
@@ -1234,16 +1302,25 @@ impl<'a> CandidateCheck<'a> {
         let v_stat = v.config.stationary_speed;
         let n = v.model.dof().min(MAX_DOF);
         // each joint's error bound only once it is needed (the first moving
-        // joint decides)
-        let mut ed: [Option<Interval>; MAX_DOF] = [None; MAX_DOF];
+        // joint decides), from its block's bound first and from the
+        // interval's own only where that is not still: the same answer
+        // (the block's bound holds the interval's), mostly without the
+        // interval's chunk
+        let mut loose: [Option<Interval>; MAX_DOF] = [None; MAX_DOF];
+        let mut exact: [Option<Interval>; MAX_DOF] = [None; MAX_DOF];
         let mut still = true;
         track
             .timeline
             .visit_piece_ranges(t0, t1, [false, true, false], |_, des| {
                 still = still
                     && des.qd.iter().take(n).enumerate().all(|(j, &qd)| {
-                        let e = *ed[j].get_or_insert_with(|| self.error(track, j, k, 1).ed);
-                        (qd - e).mag() <= v_stat
+                        let e =
+                            *loose[j].get_or_insert_with(|| self.error_in_block(track, j, k).ed);
+                        (qd - e).mag() <= v_stat || {
+                            let e =
+                                *exact[j].get_or_insert_with(|| self.error_single(track, j, k).ed);
+                            (qd - e).mag() <= v_stat
+                        }
                     });
             });
         still
