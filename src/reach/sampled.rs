@@ -779,12 +779,21 @@ impl SampledControl {
             a[..n].copy_from_slice(v);
             a
         };
-        // the speeds along the segment rest on a cap of w, checked at the end
+        // the speeds along the segment rest on a cap of w, checked at the end;
+        // w ends above a floor (a stop after its prefix), so a floor at or
+        // above the usual cap starts it at twice the floor (a cap at the
+        // floor itself is always exceeded and redone)
         let mut cap = joints(&self.w_me);
         for c in &mut cap[..n] {
             *c = 4.0 * *c + 1e-9;
         }
-        clamp(&mut cap);
+        if let Some(fl) = floor {
+            for (c, &f) in cap.iter_mut().zip(fl) {
+                if f >= *c {
+                    *c = 2.0 * f;
+                }
+            }
+        }
         for _ in 0..8 {
             let speed: Vec<f64> = (0..n)
                 .map(|a| (motion.qd[a] + env[a].a_priori(1, cap[a]) + self.eps_qd[a]) * ROUND_UP)
