@@ -153,6 +153,20 @@ fn a_short_table_one_completes_without_contact_and_a_crossing_person_stops_the_r
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `table1 --serve` with `args` fails, and its message says `why`.
+fn refused(table: &std::path::Path, args: &[&str], why: &str) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
+        .args(["table1", "--serve"])
+        .args(args)
+        .arg("--set")
+        .arg(format!("table.path={}", table.display()))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} was accepted");
+    assert!(stderr.contains(why), "{args:?}: {stderr}");
+}
+
 /// The binary end to end: `table1 --serve` on two trajectories of one run,
 /// Markdown on stdout and the JSON report.
 #[test]
@@ -193,30 +207,16 @@ fn the_table1_command_writes_its_report() {
     assert_eq!(report[0]["name"], "C");
     assert_eq!(report[0]["trajectories"].as_array().unwrap().len(), 2);
     assert_eq!(report[0]["summary"]["contacts_moving"], 0);
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
-        .args(["table1", "--serve", "--runs", "Z"])
-        .arg("--set")
-        .arg(format!("table.path={}", dir.join("t.rgcells").display()))
-        .output()
-        .unwrap();
-    assert!(!bad.status.success());
-    assert!(
-        String::from_utf8_lossy(&bad.stderr).contains("--runs: the scenario has no run \"Z\""),
-        "{}",
-        String::from_utf8_lossy(&bad.stderr)
+    let table = dir.join("t.rgcells");
+    refused(
+        &table,
+        &["--runs", "Z"],
+        "--runs: the scenario has no run \"Z\"",
     );
-    let bad = std::process::Command::new(env!("CARGO_BIN_EXE_reachguard-sim"))
-        .args(["table1", "--serve", "--person", "dancer"])
-        .arg("--set")
-        .arg(format!("table.path={}", dir.join("t.rgcells").display()))
-        .output()
-        .unwrap();
-    assert!(!bad.status.success());
-    assert!(
-        String::from_utf8_lossy(&bad.stderr)
-            .contains("--person: no person script named \"dancer\""),
-        "{}",
-        String::from_utf8_lossy(&bad.stderr)
+    refused(
+        &table,
+        &["--person", "dancer"],
+        "--person: no person script named \"dancer\"",
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
