@@ -85,6 +85,41 @@ fn a_stop_beyond_the_motor_torques_is_torque_limit() {
     assert_eq!(resp.selected, None);
 }
 
+/// The longest braking time stops in time but beyond the motor torques: its
+/// torques, checked only once it is known to stop in time, make it the
+/// reported stop, with its torque bounds and the time of the violation.
+#[test]
+fn a_stop_in_time_beyond_the_motor_torques_is_reported_with_its_torques() {
+    let config = VerifierConfig {
+        braking: BrakingConfig {
+            t_min: 0.02,
+            t_max: 0.04,
+            step: 0.02,
+        },
+        ..VerifierConfig::default()
+    };
+    let v = verifier(config);
+    let a = [0.0, -0.3, -1.0, 0.0, 0.0, 0.0];
+    let b = [0.0, 1.2, -1.0, 0.0, 0.0, 0.0];
+    let m = master(&a, &b, 2.0);
+    let req = request_along(&m, 0.8, 0.1, vec![], false);
+    let resp = v.verify(&req).unwrap();
+    for verdict in &resp.verdicts {
+        assert!(!verdict.safe, "{verdict:?}");
+        assert_eq!(verdict.reason, Reason::TorqueLimit, "{verdict:?}");
+        assert_eq!(verdict.braking_time, Some(0.04), "{verdict:?}");
+        let t = verdict.violation_time.expect("a violation time");
+        // the stop starts at 0.1 s: in it, or in the interval that holds its start
+        assert!(t >= 0.1 - 0.004 - 1e-9, "the violation is in the stop: {t}");
+        let bounds = verdict.torque_bounds.as_ref().expect("torque bounds");
+        assert!(
+            bounds.hi[1] > 100.0 || bounds.lo[1] < -100.0,
+            "shoulder torque {bounds:?}"
+        );
+    }
+    assert_eq!(resp.selected, None);
+}
+
 #[test]
 fn leaving_the_joint_limits_is_joint_limit() {
     let v = verifier(VerifierConfig::default());

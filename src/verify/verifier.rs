@@ -120,6 +120,18 @@ struct SpanOutcome {
     clearance: f64,
     torque: Option<Vec<Interval>>,
     set: Option<ReachableSet>,
+    /// The span and its error bounds, kept for a torque check later
+    /// ([`Want::keep`]).
+    kept: Option<Kept>,
+}
+
+/// A span that passed a check without torques, with what its torque check
+/// needs ([`CandidateCheck::kept_torques`]).
+struct Kept {
+    span: Span,
+    /// Per joint (`dof` entries).
+    parts: Vec<ErrorParts>,
+    errs: Vec<ErrorInterval>,
 }
 
 /// A span of intervals under check: `k .. k + count`, over `[t0, t1]` (s,
@@ -177,7 +189,6 @@ fn collision(clearance: f64) -> Option<Reason> {
 }
 
 /// What a run over a range of intervals found.
-#[derive(Clone, Debug)]
 struct Run {
     /// First violation and the start time of its interval.
     violation: Option<(Reason, f64)>,
@@ -185,6 +196,8 @@ struct Run {
     clearance: f64,
     torque: Option<Vec<Interval>>,
     sets: Vec<ReachableSet>,
+    /// The spans that passed, in time order, when kept ([`Want::keep`]).
+    kept: Vec<Kept>,
 }
 
 impl Run {
@@ -195,6 +208,7 @@ impl Run {
             clearance: f64::INFINITY,
             torque: None,
             sets: Vec::new(),
+            kept: Vec::new(),
         }
     }
 
@@ -317,6 +331,36 @@ struct StopPlan {
     t_still: f64,
 }
 
+/// The outcome of the stop with the longest braking time
+/// ([`CandidateCheck::longest_stop`]).
+enum Longest {
+    /// It stops in time: its check in full (with a violation when its
+    /// torques exceed the limits) and the stop.
+    Final(Run, Trajectory),
+    /// It does not stop in time: the start of its first violating
+    /// interval, s.
+    Fails(f64),
+}
+
+impl Longest {
+    /// The failure of a run that has a violation.
+    fn fails(run: &Run) -> Longest {
+        Longest::Fails(run.violation.expect("a failed run").1)
+    }
+}
+
+/// The track of a planned stop.
+fn stop_track(plan: &StopPlan) -> Track<'_> {
+    Track {
+        timeline: &plan.full,
+        slack: &plan.slack,
+        pulses: &plan.pulses,
+        phases: &plan.phases,
+        nu_noise: &plan.nu_noise,
+        t_still: plan.t_still,
+    }
+}
+
 /// A desired trajectory under check with everything its error bounds need.
 struct Track<'t> {
     timeline: &'t Timeline,
@@ -336,12 +380,54 @@ struct Track<'t> {
 struct Want {
     torque: bool,
     sets: bool,
+    /// Keep the spans that pass, with their error bounds, so that their
+    /// torques can be checked once the run is known to stop in time
+    /// ([`CandidateCheck::kept_torques`]); only without `torque` and `sets`.
+    keep: bool,
 }
 
 /// The outcome of a braking probe: `None` when the stop is safe in time
 /// (no violation, stationary within the horizon), else the start time of the
 /// first violating interval.
 type ProbeOutcome = Option<f64>;
+
+/// The first interval of `k .. k + count` that fails alone, and why, or
+/// `None` when spans that pass cover them all. `check(k, n)` checks the `n`
+/// intervals from `k` as one span (`None`: it passes). A span that fails is
+/// bisected down to single intervals, so no violation rests on a coarse
+/// check; `known` is a failure already expected of the whole span, which is
+/// then split without being checked.
+///
+/// A collision over a span whose left half passes lies in its right half:
+/// near a curtain the clearance shrinks towards the end of the span, so the
+/// right half would fail as a whole too. It is split without that check, and
+/// so on down, which covers the span by parts that shrink geometrically
+/// towards the collision (`n/2, n/4, …, 1, 1`), one check each, where
+/// checking every right half first takes two. Other failures (limits,
+/// torques) are bisected plainly. Which spans are checked changes only the
+/// cost and the margins, never soundness: every interval is covered by a
+/// span that passed or is the violation found alone.
+pub(crate) fn first_failure<E>(
+    k: usize,
+    count: usize,
+    known: Option<Reason>,
+    check: &mut impl FnMut(usize, usize) -> Result<Option<Reason>, E>,
+) -> Result<Option<(usize, Reason)>, E> {
+    let failure = match known {
+        Some(reason) if count > 1 => reason,
+        _ => match check(k, count)? {
+            None => return Ok(None),
+            Some(reason) if count == 1 => return Ok(Some((k, reason))),
+            Some(reason) => reason,
+        },
+    };
+    let left = count / 2;
+    if let Some(found) = first_failure(k, left, None, check)? {
+        return Ok(Some(found));
+    }
+    let right_known = (failure == Reason::Collision).then_some(failure);
+    first_failure(k + left, count - left, right_known, check)
+}
 
 /// The braking search of the paper's Fig. 4 below the longest braking time:
 /// the index of the longest time on `times` (ascending) whose stop is safe
@@ -1069,11 +1155,17 @@ impl<'a> CandidateCheck<'a> {
         } else {
             None
         };
+        let kept = (want.keep && violation.is_none()).then(|| Kept {
+            span,
+            parts: parts.to_vec(),
+            errs: errs.to_vec(),
+        });
         Ok(SpanOutcome {
             violation,
             clearance,
             torque,
             set,
+            kept,
         })
     }
 
@@ -1244,6 +1336,31 @@ impl<'a> CandidateCheck<'a> {
         })
     }
 
+    /// The torque check of the spans `run` kept (a run without torques that
+    /// stopped in time), in time order, folded into `run`: `true` when every
+    /// one is within the limits. The spans are those a run with torques
+    /// would have checked when no torque fails (the tree bisects only where
+    /// a check fails), so a `true` gives that run's result exactly; on a
+    /// `false` the caller checks the run again with torques, which locates
+    /// the violation.
+    fn kept_torques(&mut self, track: &Track<'_>, run: &mut Run) -> Result<bool, VerifyError> {
+        for kept in std::mem::take(&mut run.kept) {
+            self.r.check_deadline()?;
+            let span = &kept.span;
+            let kb = self.reach_back(span);
+            let back = (kb < span.k).then(|| self.back_errors(track, span, kb, &kept.parts));
+            let held = self.held_inputs(track, span, back.as_deref().unwrap_or(&kept.errs));
+            let check = self.held_torque(&held)?;
+            if check.violation.is_some() {
+                return Ok(false);
+            }
+            if let Some(t) = check.tau {
+                run.add_torque(t);
+            }
+        }
+        Ok(true)
+    }
+
     /// The torque limits on the demanded torques `tau`: `|τ| ≤ τ_max` per joint.
     fn torque_limit(&self, tau: &[Interval]) -> Option<Reason> {
         let within = tau
@@ -1379,8 +1496,10 @@ impl<'a> CandidateCheck<'a> {
         Ok(run)
     }
 
-    /// Checks `count` intervals from `k` as one span, bisecting on failure;
-    /// `false` once a violation is recorded in `run`.
+    /// Checks `count` intervals from `k` by spans ([`first_failure`]) and
+    /// folds every span that decides into `run` (those that pass, and the
+    /// violation found on a single interval); `false` once a violation is
+    /// recorded.
     fn check_tree(
         &mut self,
         track: &Track<'_>,
@@ -1389,24 +1508,29 @@ impl<'a> CandidateCheck<'a> {
         want: Want,
         run: &mut Run,
     ) -> Result<bool, VerifyError> {
-        let o = self.check_span(track, k, count, want)?;
-        if o.violation.is_none() || count == 1 {
-            run.add_clearance(o.clearance);
-            if let Some(t) = o.torque {
-                run.add_torque(t);
+        let mut check = |k: usize, count: usize| -> Result<Option<Reason>, VerifyError> {
+            let o = self.check_span(track, k, count, want)?;
+            if o.violation.is_none() || count == 1 {
+                run.add_clearance(o.clearance);
+                if let Some(t) = o.torque {
+                    run.add_torque(t);
+                }
+                if let Some(s) = o.set {
+                    run.sets.push(s);
+                }
+                if let Some(kept) = o.kept {
+                    run.kept.push(kept);
+                }
             }
-            if let Some(s) = o.set {
-                run.sets.push(s);
-            }
-            if let Some(reason) = o.violation {
+            Ok(o.violation)
+        };
+        Ok(match first_failure(k, count, None, &mut check)? {
+            None => true,
+            Some((k, reason)) => {
                 run.violation = Some((reason, self.ver.interval_times(k).0));
-                return Ok(false);
+                false
             }
-            return Ok(true);
-        }
-        let left = count / 2;
-        Ok(self.check_tree(track, k, left, want, run)?
-            && self.check_tree(track, k + left, count - left, want, run)?)
+        })
     }
 
     /// The first phase of `plan`: its trajectory, joins, motion and `W`, or
@@ -1530,20 +1654,72 @@ impl<'a> CandidateCheck<'a> {
     /// Checks the planned stop `plan` from the end of the prefix on.
     fn check_stop(&mut self, p: &Prefix, plan: &StopPlan, want: Want) -> Result<Run, VerifyError> {
         let v = self.ver;
-        let track = Track {
-            timeline: &plan.full,
-            slack: &plan.slack,
-            pulses: &plan.pulses,
-            phases: &plan.phases,
-            nu_noise: &plan.nu_noise,
-            t_still: plan.t_still,
-        };
+        let track = stop_track(plan);
         let mut run = self.run(&track, p.k_stop, v.reach.steps, want)?;
         if run.violation.is_none() && run.stationary_time.is_none() {
             let t = v.interval_times(v.reach.steps - 1).0;
             run.violation = Some((Reason::NoStop, t));
         }
         Ok(run)
+    }
+
+    /// The stop with the longest braking time `t_b`, which usually stops in
+    /// time: [`Longest::Final`] when it does (its check in full, with
+    /// `want`), else [`Longest::Fails`] with the start of its first
+    /// violating interval. Without sets, its torques are checked only once
+    /// it is known to stop in time: most stops that fail do so by collision,
+    /// and their torques are never needed. The outcome is that of checking
+    /// it with torques at once: the same spans when no torque fails, and a
+    /// check in full when one does.
+    fn longest_stop(&mut self, p: &Prefix, t_b: f64, want: Want) -> Result<Longest, VerifyError> {
+        let plan = if want.sets {
+            None
+        } else {
+            match self.plan_stop(p, t_b)? {
+                Ok(plan) => Some(plan),
+                Err((run, _)) => return Ok(Longest::fails(&run)),
+            }
+        };
+        if let Some(plan) = &plan {
+            let keep = Want {
+                torque: false,
+                sets: false,
+                keep: true,
+            };
+            let mut run = self.check_stop(p, plan, keep)?;
+            if run.violation.is_some() {
+                return Ok(Longest::fails(&run));
+            }
+            if self.kept_torques(&stop_track(plan), &mut run)? {
+                return Ok(Longest::Final(run, plan.stop.clone()));
+            }
+        }
+        // with sets, or a torque failed: the check in full
+        let (full, stop) = match plan {
+            Some(plan) => (self.check_stop(p, &plan, want)?, plan.stop),
+            None => self.stop_run(p, t_b, want)?,
+        };
+        Ok(match full.violation {
+            None => Longest::Final(full, stop),
+            // torques failed first: does it stop in time at all? (known when
+            // the check without torques ran: it did)
+            Some((Reason::TorqueLimit, _)) => {
+                let quick = Want {
+                    torque: false,
+                    sets: false,
+                    keep: false,
+                };
+                let late = match want.sets {
+                    true => self.stop_run(p, t_b, quick)?.0.violation,
+                    false => None,
+                };
+                match late {
+                    None => Longest::Final(full, stop),
+                    Some((_, t)) => Longest::Fails(t),
+                }
+            }
+            Some(_) => Longest::fails(&full),
+        })
     }
 
     /// The verdict on one candidate.
@@ -1576,10 +1752,12 @@ impl<'a> CandidateCheck<'a> {
         let want_all = Want {
             torque: true,
             sets: include_sets,
+            keep: false,
         };
         let quick = Want {
             torque: false,
             sets: false,
+            keep: false,
         };
         let p = match self.prefix(plan)? {
             Ok(p) => p,
@@ -1591,27 +1769,14 @@ impl<'a> CandidateCheck<'a> {
         }
         let grid = &v.braking;
         let last = grid.len() - 1;
-        // The longest braking time usually stops in time: check it with the
-        // torques right away, which is then the final pass.
-        let (full, stop) = self.stop_run(&p, grid[last], want_all)?;
-        let t_fail = match full.violation {
-            None => {
+        let t_fail = match self.longest_stop(&p, grid[last], want_all)? {
+            Longest::Final(full, stop) => {
+                // safe, or it stops in time but its torques exceed the
+                // limits: shorter stops brake harder (Fig. 4), unsafe
                 head.merge(full);
                 return Ok(verdict(head, Some(grid[last]), Some(stop)));
             }
-            // torques failed first: does it stop in time at all?
-            Some((Reason::TorqueLimit, _)) => self
-                .stop_run(&p, grid[last], quick)?
-                .0
-                .violation
-                .map(|(_, t)| t),
-            Some((_, t)) => Some(t),
-        };
-        let Some(t_fail) = t_fail else {
-            // the longest stops in time but its torques exceed the limits;
-            // shorter stops brake harder (Fig. 4): unsafe
-            head.merge(full);
-            return Ok(verdict(head, Some(grid[last]), Some(stop)));
+            Longest::Fails(t) => t,
         };
         let t_s = p.timeline.trajectory().total_duration();
         let mut failed: Option<(Run, Trajectory, f64)> = None;
@@ -1640,8 +1805,14 @@ impl<'a> CandidateCheck<'a> {
         })?;
         let Some(chosen) = chosen else {
             // no braking time on the grid stops in time: report the shortest
-            // tried (the longest when the grid has one time)
-            let (run, stop, t_b) = failed.unwrap_or((full, stop, grid[last]));
+            // tried (the longest, in full, when the grid has one time)
+            let (run, stop, t_b) = match failed {
+                Some(f) => f,
+                None => {
+                    let (run, stop) = self.stop_run(&p, grid[last], want_all)?;
+                    (run, stop, grid[last])
+                }
+            };
             head.merge(run);
             return Ok(verdict(head, Some(t_b), Some(stop)));
         };
@@ -1657,7 +1828,8 @@ impl<'a> CandidateCheck<'a> {
 
 #[cfg(test)]
 mod tests {
-    use super::{Run, search_braking};
+    use super::{Run, first_failure, search_braking};
+    use crate::verify::Reason;
 
     /// A clearance that is not a number folds into the run as a collision.
     #[test]
@@ -1741,5 +1913,105 @@ mod tests {
     fn errors_propagate() {
         let r = search_braking(&[0.1, 0.2, 0.3], 0.0, 0.2, |_| Err("stop"));
         assert_eq!(r, Err("stop"));
+    }
+
+    /// The first failing interval and why ([`first_failure`]'s answer).
+    type Found = Option<(usize, Reason)>;
+
+    /// Spans over per-interval clearances `c` (m): a span fails by collision
+    /// when its least clearance, less `inflation` per interval beyond the
+    /// first (a coarse box is looser), is `≤ 0`. Returns what
+    /// [`first_failure`] found over the whole range and the spans it checked.
+    fn cover(c: &[f64], inflation: f64) -> (Found, Vec<(usize, usize)>) {
+        let mut checked = Vec::new();
+        let found = first_failure::<()>(0, c.len(), None, &mut |k, n| {
+            checked.push((k, n));
+            let least = c[k..k + n].iter().copied().fold(f64::INFINITY, f64::min);
+            Ok((least - inflation * (n - 1) as f64 <= 0.0).then_some(Reason::Collision))
+        })
+        .unwrap();
+        (found, checked)
+    }
+
+    /// Whatever the clearances, the interval found is the first that fails
+    /// alone, and the spans that passed cover every interval before it:
+    /// the proof the violation is the first.
+    #[test]
+    fn the_first_failure_is_the_first_interval_failing_alone() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..2000 {
+            let n = 1 + (next() * 40.0) as usize;
+            let c: Vec<f64> = (0..n).map(|_| next() * 1.2 - 0.1).collect();
+            let inflation = [0.0, 0.001, 0.02][case % 3];
+            let (found, checked) = cover(&c, inflation);
+            let expected = c.iter().position(|&x| x <= 0.0);
+            assert_eq!(found.map(|f| f.0), expected, "{c:?}");
+            // the passing spans cover 0 .. expected (or everything)
+            let upto = expected.unwrap_or(n);
+            let mut covered = vec![false; n];
+            for &(k, m) in &checked {
+                let least = c[k..k + m].iter().copied().fold(f64::INFINITY, f64::min);
+                if least - inflation * (m - 1) as f64 > 0.0 {
+                    covered[k..k + m].iter_mut().for_each(|x| *x = true);
+                }
+            }
+            assert!(covered[..upto].iter().all(|&x| x), "{c:?} {checked:?}");
+        }
+    }
+
+    /// Towards a curtain (the clearance falls steadily and the collision is
+    /// near the end of the window) the spans shrink towards it: one check per
+    /// halving, where checking each right half first takes two.
+    #[test]
+    fn an_approaching_collision_takes_one_check_per_halving() {
+        for at in [17, 24, 28, 30, 31] {
+            let c: Vec<f64> = (0..32)
+                .map(|i| 0.01 * (at as f64 - i as f64) - 0.001)
+                .collect();
+            let (found, checked) = cover(&c, 0.0001);
+            assert_eq!(found, Some((at, Reason::Collision)), "{checked:?}");
+            assert!(checked.len() <= 7, "collision at {at}: {checked:?}");
+        }
+    }
+
+    /// Other failures are bisected plainly: a right half is checked whole
+    /// first, so a failure the coarse box alone made costs three checks.
+    #[test]
+    fn other_failures_check_the_right_half_whole() {
+        let mut checked = Vec::new();
+        let found = first_failure::<()>(0, 32, None, &mut |k, n| {
+            checked.push((k, n));
+            Ok((n == 32).then_some(Reason::TorqueLimit))
+        })
+        .unwrap();
+        assert_eq!(found, None);
+        assert_eq!(checked, vec![(0, 32), (0, 16), (16, 16)]);
+        // and a known failure splits the span without checking it
+        checked.clear();
+        let found = first_failure::<()>(0, 4, Some(Reason::Collision), &mut |k, n| {
+            checked.push((k, n));
+            Ok(None)
+        })
+        .unwrap();
+        assert_eq!(found, None);
+        assert_eq!(checked, vec![(0, 2), (2, 1), (3, 1)]);
+    }
+
+    #[test]
+    fn span_check_errors_propagate() {
+        let r = first_failure(0, 8, None, &mut |_, n| {
+            if n < 8 {
+                Err("deadline")
+            } else {
+                Ok(Some(Reason::Collision))
+            }
+        });
+        assert_eq!(r, Err("deadline"));
     }
 }
