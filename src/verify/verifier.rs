@@ -1754,10 +1754,12 @@ impl<'a> CandidateCheck<'a> {
             sets: include_sets,
             keep: false,
         };
-        let quick = Want {
+        // the probes keep their spans (without sets): the chosen one's
+        // torques are then checked on them, not on the stop checked again
+        let probe = Want {
             torque: false,
             sets: false,
-            keep: false,
+            keep: !include_sets,
         };
         let p = match self.prefix(plan)? {
             Ok(p) => p,
@@ -1780,8 +1782,9 @@ impl<'a> CandidateCheck<'a> {
         };
         let t_s = p.timeline.trajectory().total_duration();
         let mut failed: Option<(Run, Trajectory, f64)> = None;
-        // the latest probe that stopped in time, planned: usually the chosen one
-        let mut in_time: Option<(usize, StopPlan)> = None;
+        // the latest probe that stopped in time, planned and checked: usually
+        // the chosen one
+        let mut in_time: Option<(usize, StopPlan, Run)> = None;
         let chosen = search_braking(grid, t_s, t_fail, |i| {
             let plan = match self.plan_stop(&p, grid[i])? {
                 Ok(plan) => plan,
@@ -1791,10 +1794,10 @@ impl<'a> CandidateCheck<'a> {
                     return Ok(t);
                 }
             };
-            let run = self.check_stop(&p, &plan, quick)?;
+            let run = self.check_stop(&p, &plan, probe)?;
             Ok::<_, VerifyError>(match run.violation {
                 None => {
-                    in_time = Some((i, plan));
+                    in_time = Some((i, plan, run));
                     None
                 }
                 Some((_, t)) => {
@@ -1816,9 +1819,18 @@ impl<'a> CandidateCheck<'a> {
             head.merge(run);
             return Ok(verdict(head, Some(t_b), Some(stop)));
         };
-        // the chosen stop in full (its plan kept from the probe)
+        // the chosen stop in full: its plan kept from the probe, and the
+        // torques of the probe's spans — the same result as checking it again
+        // with torques (the same spans when no torque fails; checked again
+        // in full when one does, or with sets)
         let (tail, stop) = match in_time {
-            Some((i, plan)) if i == chosen => (self.check_stop(&p, &plan, want_all)?, plan.stop),
+            Some((i, plan, mut run)) if i == chosen => {
+                if probe.keep && self.kept_torques(&stop_track(&plan), &mut run)? {
+                    (run, plan.stop)
+                } else {
+                    (self.check_stop(&p, &plan, want_all)?, plan.stop)
+                }
+            }
             _ => self.stop_run(&p, grid[chosen], want_all)?,
         };
         head.merge(tail);
