@@ -7,7 +7,7 @@
 mod common;
 
 use common::scenario::{curtain_x, master, request_along};
-use reachguard::verify::{BrakingConfig, Reason, Verifier, VerifierConfig, VerifyError};
+use reachguard::verify::{BrakingConfig, Reason, Verdict, Verifier, VerifierConfig, VerifyError};
 
 fn verifier(config: VerifierConfig) -> Verifier {
     common::puma_verifier(config)
@@ -55,13 +55,15 @@ fn fast_towards_a_close_curtain_follow_collides_and_stop_is_safe() {
     assert_eq!(resp.selected, Some(1));
 }
 
-#[test]
-fn a_stop_beyond_the_motor_torques_is_torque_limit() {
-    // only very short braking times: decelerating the shoulder at ~60 rad/s²
+/// The shoulder swinging up fast, stopped with braking times from 0.02 s to
+/// `t_max` (s): every stop brakes it at ~60 rad/s² or more, beyond its motor
+/// torque. Checks that every candidate is `torque_limit`, unselected, with
+/// shoulder torque bounds beyond 100 N·m, and returns the verdicts.
+fn beyond_the_motor_torques(t_max: f64) -> Vec<Verdict> {
     let config = VerifierConfig {
         braking: BrakingConfig {
             t_min: 0.02,
-            t_max: 0.02,
+            t_max,
             step: 0.02,
         },
         ..VerifierConfig::default()
@@ -75,42 +77,6 @@ fn a_stop_beyond_the_motor_torques_is_torque_limit() {
     for verdict in &resp.verdicts {
         assert!(!verdict.safe, "{verdict:?}");
         assert_eq!(verdict.reason, Reason::TorqueLimit, "{verdict:?}");
-        let hi = &verdict.torque_bounds.as_ref().unwrap().hi;
-        let lo = &verdict.torque_bounds.as_ref().unwrap().lo;
-        assert!(
-            hi[1] > 100.0 || lo[1] < -100.0,
-            "shoulder torque {lo:?} {hi:?}"
-        );
-    }
-    assert_eq!(resp.selected, None);
-}
-
-/// The longest braking time stops in time but beyond the motor torques: its
-/// torques, checked only once it is known to stop in time, make it the
-/// reported stop, with its torque bounds and the time of the violation.
-#[test]
-fn a_stop_in_time_beyond_the_motor_torques_is_reported_with_its_torques() {
-    let config = VerifierConfig {
-        braking: BrakingConfig {
-            t_min: 0.02,
-            t_max: 0.04,
-            step: 0.02,
-        },
-        ..VerifierConfig::default()
-    };
-    let v = verifier(config);
-    let a = [0.0, -0.3, -1.0, 0.0, 0.0, 0.0];
-    let b = [0.0, 1.2, -1.0, 0.0, 0.0, 0.0];
-    let m = master(&a, &b, 2.0);
-    let req = request_along(&m, 0.8, 0.1, vec![], false);
-    let resp = v.verify(&req).unwrap();
-    for verdict in &resp.verdicts {
-        assert!(!verdict.safe, "{verdict:?}");
-        assert_eq!(verdict.reason, Reason::TorqueLimit, "{verdict:?}");
-        assert_eq!(verdict.braking_time, Some(0.04), "{verdict:?}");
-        let t = verdict.violation_time.expect("a violation time");
-        // the stop starts at 0.1 s: in it, or in the interval that holds its start
-        assert!(t >= 0.1 - 0.004 - 1e-9, "the violation is in the stop: {t}");
         let bounds = verdict.torque_bounds.as_ref().expect("torque bounds");
         assert!(
             bounds.hi[1] > 100.0 || bounds.lo[1] < -100.0,
@@ -118,6 +84,26 @@ fn a_stop_in_time_beyond_the_motor_torques_is_reported_with_its_torques() {
         );
     }
     assert_eq!(resp.selected, None);
+    resp.verdicts
+}
+
+#[test]
+fn a_stop_beyond_the_motor_torques_is_torque_limit() {
+    // only very short braking times
+    beyond_the_motor_torques(0.02);
+}
+
+/// The longest braking time stops in time but beyond the motor torques: its
+/// torques, checked only once it is known to stop in time, make it the
+/// reported stop, with its torque bounds and the time of the violation.
+#[test]
+fn a_stop_in_time_beyond_the_motor_torques_is_reported_with_its_torques() {
+    for verdict in beyond_the_motor_torques(0.04) {
+        assert_eq!(verdict.braking_time, Some(0.04), "{verdict:?}");
+        let t = verdict.violation_time.expect("a violation time");
+        // the stop starts at 0.1 s: in it, or in the interval that holds its start
+        assert!(t >= 0.1 - 0.004 - 1e-9, "the violation is in the stop: {t}");
+    }
 }
 
 #[test]
