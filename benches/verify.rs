@@ -11,6 +11,12 @@
 //! (only `BENCH_VERIFY_CASE` when set), for `perf stat -e instructions` and
 //! `perf record`: the difference of the counts at `N` and `0` calls is the
 //! requests' work alone (run with `RAYON_NUM_THREADS=1` for exact counts).
+//! With `BENCH_VERIFY_GAP_US=G` as well, the calls are `G` µs apart (a sleep
+//! between them, as a cell asking every major cycle leaves the service idle)
+//! and each is timed alone: the median and p90 of the calls, the gaps
+//! excluded, show what waking idle pool threads and cold caches cost.
+//! `BENCH_VERIFY_PIN=1` pins rayon's thread `i` to core `i`, as the service
+//! does by default (`server.pin_workers`).
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -74,8 +80,15 @@ fn calls(n: usize) {
     let model = Arc::new(RobotModel::puma560());
     let v = support::verifier(model, VerifierConfig::default());
     let only = std::env::var("BENCH_VERIFY_CASE").ok();
+    let gap = std::env::var("BENCH_VERIFY_GAP_US").ok().map(|g| {
+        std::time::Duration::from_micros(g.parse().expect("BENCH_VERIFY_GAP_US: microseconds"))
+    });
     for (name, req) in cases() {
         if only.as_deref().is_some_and(|o| o != name) {
+            continue;
+        }
+        if let Some(gap) = gap {
+            gapped_calls(&v, name, &req, n, gap);
             continue;
         }
         let t = Instant::now();
@@ -96,9 +109,45 @@ fn timed_calls(v: &Verifier, req: &VerifyRequest, n: usize) {
     }
 }
 
+/// `n` calls `gap` apart, each timed alone: median and p90, gaps excluded.
+fn gapped_calls(v: &Verifier, name: &str, req: &VerifyRequest, n: usize, gap: std::time::Duration) {
+    let mut us: Vec<f64> = (0..n)
+        .map(|_| {
+            std::thread::sleep(gap);
+            let t = Instant::now();
+            black_box(v.verify(black_box(req)).unwrap());
+            t.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    us.sort_by(f64::total_cmp);
+    let p = |q: f64| {
+        us.get(((us.len().max(1) - 1) as f64 * q).round() as usize)
+            .copied()
+            .unwrap_or(f64::NAN)
+    };
+    println!(
+        "{name}: {n} calls {} µs apart, median {:.0} µs, p90 {:.0} µs per call",
+        gap.as_micros(),
+        p(0.5),
+        p(0.9)
+    );
+}
+
 criterion_group!(benches, bench_verify);
 
 fn main() {
+    if std::env::var("BENCH_VERIFY_PIN").is_ok_and(|p| p == "1") {
+        let cores = core_affinity::get_core_ids().expect("BENCH_VERIFY_PIN: the allowed cores");
+        rayon::ThreadPoolBuilder::new()
+            .start_handler(move |i| {
+                assert!(
+                    core_affinity::set_for_current(cores[i % cores.len()]),
+                    "pinning thread {i}"
+                );
+            })
+            .build_global()
+            .expect("the global pool is built once");
+    }
     if let Ok(n) = std::env::var("BENCH_VERIFY_CALLS") {
         calls(n.parse().expect("BENCH_VERIFY_CALLS: a number of calls"));
         return;

@@ -75,6 +75,11 @@ pub struct ServerConfig {
     /// Threads of the rayon compute pool; 0 = one per core. Range
     /// [`ServerConfig::WORKER_THREADS`], default 0.
     pub worker_threads: usize,
+    /// Pin compute thread `i` to core `i` (modulo the cores the process may
+    /// run on). A request's candidates then start on both cores at once:
+    /// unpinned, the kernel may wake the second thread on the busy core
+    /// after a pause between requests. Default `true`.
+    pub pin_workers: bool,
     /// Largest request body (REST) and gRPC message, bytes. Range
     /// [`ServerConfig::MAX_REQUEST_BYTES`] (1 KiB to 64 MiB), default 1 MiB.
     pub max_request_bytes: usize,
@@ -114,6 +119,7 @@ impl Default for ServerConfig {
             listen: SocketAddr::from(([127, 0, 0, 1], 50051)),
             rest_listen: None,
             worker_threads: 0,
+            pin_workers: true,
             max_request_bytes: 1024 * 1024,
             deadline_ms: 100,
             concurrency_limit: 32,
@@ -904,7 +910,7 @@ mod tests {
         assert!(pos("server.log_format") < pos("robot.file"));
         assert!(pos("table.engine") < pos("verifier.time_step"));
         assert!(pos("verifier.braking.step") < pos("tls.cert"));
-        assert_eq!(keys.len(), 8 + 1 + 3 + 9 + 3 + 3);
+        assert_eq!(keys.len(), 9 + 1 + 3 + 9 + 3 + 3);
     }
 
     #[test]

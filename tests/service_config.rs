@@ -213,7 +213,7 @@ fn precedence_cli_over_env_over_file_over_default() {
 #[test]
 fn every_key_is_reachable_through_env() {
     let keys = ServiceConfig::keys();
-    assert_eq!(keys.len(), 27);
+    assert_eq!(keys.len(), 28);
     let defaults = toml::Table::try_from(ServiceConfig::default()).unwrap();
     for (key, env_var) in &keys {
         assert_eq!(env_var, &env_name(key));

@@ -45,16 +45,41 @@ pub(crate) struct AppState {
     pub progress: (AtomicUsize, AtomicUsize),
 }
 
+/// The pool's start handler for `server.pin_workers`: thread `i` pins itself
+/// to `cores[i % cores.len()]` (`cores`: those the process may run on, read
+/// before the pool starts). Pinning is a latency measure, never needed for a
+/// correct answer: where it is not possible the thread runs unpinned and
+/// says so in the log.
+fn pin_worker(cores: Option<Vec<core_affinity::CoreId>>) -> impl Fn(usize) + Send + Sync {
+    move |i| {
+        let pinned = cores
+            .as_deref()
+            .filter(|c| !c.is_empty())
+            .map(|c| c[i % c.len()])
+            .filter(|&core| core_affinity::set_for_current(core));
+        match pinned {
+            Some(core) => tracing::debug!(thread = i, core = core.id, "compute thread pinned"),
+            None => tracing::warn!(
+                thread = i,
+                "server.pin_workers: could not pin the compute thread; it runs unpinned"
+            ),
+        }
+    }
+}
+
 impl AppState {
     /// The state before the table is ready.
     pub fn new(
         config: ServiceConfig,
         model: Arc<RobotModel>,
     ) -> Result<AppState, rayon::ThreadPoolBuildError> {
-        let pool = rayon::ThreadPoolBuilder::new()
+        let mut builder = rayon::ThreadPoolBuilder::new()
             .num_threads(config.server.worker_threads)
-            .thread_name(|i| format!("reachguard-compute-{i}"))
-            .build()?;
+            .thread_name(|i| format!("reachguard-compute-{i}"));
+        if config.server.pin_workers {
+            builder = builder.start_handler(pin_worker(core_affinity::get_core_ids()));
+        }
+        let pool = builder.build()?;
         Ok(AppState {
             limiter: Arc::new(Semaphore::new(config.server.concurrency_limit)),
             config,
@@ -186,5 +211,46 @@ pub(crate) fn summary(
         source,
         build_seconds: Some(seconds),
         path: path.map(|p| p.display().to_string()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cores each compute thread may run on, one entry per thread.
+    fn allowed_per_thread(pin: bool, threads: usize) -> Vec<Vec<usize>> {
+        let mut config = ServiceConfig::default();
+        config.server.worker_threads = threads;
+        config.server.pin_workers = pin;
+        let state = AppState::new(config, Arc::new(RobotModel::puma560())).unwrap();
+        state.pool.broadcast(|_| {
+            let mut ids: Vec<usize> = core_affinity::get_core_ids()
+                .expect("the allowed cores can be read")
+                .iter()
+                .map(|c| c.id)
+                .collect();
+            ids.sort_unstable();
+            ids
+        })
+    }
+
+    #[test]
+    fn pinned_compute_threads_each_run_on_one_core_in_turn() {
+        let mut process: Vec<usize> = core_affinity::get_core_ids()
+            .unwrap()
+            .iter()
+            .map(|c| c.id)
+            .collect();
+        process.sort_unstable();
+        // more threads than cores: they wrap around the allowed cores
+        let threads = process.len() + 1;
+        let pinned = allowed_per_thread(true, threads);
+        for (i, cores) in pinned.iter().enumerate() {
+            assert_eq!(cores, &vec![process[i % process.len()]], "thread {i}");
+        }
+        for (i, cores) in allowed_per_thread(false, 2).iter().enumerate() {
+            assert_eq!(cores, &process, "unpinned thread {i}");
+        }
     }
 }
