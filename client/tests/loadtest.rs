@@ -88,6 +88,13 @@ fn the_load_test_drives_every_transport_and_checks_its_p99() {
         // (if the verifier changed on purpose: `reachguard-sim record-mix`)
         assert_eq!(run["verdicts_differing"], 0, "{transport}: {run}");
         let lat = &run["latency_ms"];
+        // the generator's lag, part of each latency, of every request sent
+        let lag = &run["generator_lag_ms"];
+        assert_eq!(lag["count"], 80, "{transport}: {run}");
+        assert!(
+            lag["max"].as_f64().unwrap() <= lat["max"].as_f64().unwrap(),
+            "{transport}: {run}"
+        );
         assert!(lat["p50"].as_f64().unwrap() > 0.0);
         assert!(lat["p50"].as_f64().unwrap() <= lat["p99"].as_f64().unwrap());
         assert!(lat["p99"].as_f64().unwrap() <= lat["max"].as_f64().unwrap());
@@ -128,6 +135,8 @@ fn the_load_test_drives_every_transport_and_checks_its_p99() {
     assert!(run["completed"].as_u64().unwrap() >= 10, "{run}");
     assert_eq!(run["completed"], run["sent"], "{run}");
     assert_eq!(run["verdicts_differing"], 0, "{run}");
+    // no intended send times in the closed loop: no lag
+    assert_eq!(run["generator_lag_ms"]["count"], 0, "{run}");
     assert_eq!(report["mix"], serde_json::json!({"near-4": 32}));
 
     // record-mix on two trajectories: files per class whose every line

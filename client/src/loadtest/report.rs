@@ -74,6 +74,10 @@ pub struct LoadRun {
     pub latency_ms: Percentiles,
     /// The service time the replies report, ms.
     pub service_ms: Percentiles,
+    /// Open loop: how late requests were handed to the transport after
+    /// their intended send time (the generator's share of the latency), ms;
+    /// `count` 0 in the closed loop.
+    pub generator_lag_ms: Percentiles,
     /// Latency by class.
     pub classes: Vec<ClassReport>,
 }
@@ -90,6 +94,7 @@ impl LoadRun {
             verdicts_differing: tally.differing,
             latency_ms: Percentiles::of(&tally.latency),
             service_ms: Percentiles::of(&tally.service),
+            generator_lag_ms: Percentiles::of(&tally.lag),
             classes: tally
                 .classes
                 .iter()
@@ -149,12 +154,18 @@ pub fn markdown(r: &LoadReport) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     ));
-    s.push_str("| transport | load | duration | answered | errors | verifies/s | p50 | p90 | p99 | p99.9 | max | service p50 / p99 |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    s.push_str("| transport | load | duration | answered | errors | verifies/s | p50 | p90 | p99 | p99.9 | max | service p50 / p99 | generator lag p50 / p99 |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for run in &r.runs {
         let l = &run.latency_ms;
+        let g = &run.generator_lag_ms;
+        let lag = if g.count == 0 {
+            "–".to_string()
+        } else {
+            format!("{:.2} / {:.2} ms", g.p50, g.p99)
+        };
         s.push_str(&format!(
-            "| {} | {} | {:.0} s | {} of {} | {} | {:.0} | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} / {:.2} ms |\n",
+            "| {} | {} | {:.0} s | {} of {} | {} | {:.0} | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} ms | {:.2} / {:.2} ms | {lag} |\n",
             run.settings.transport,
             run.load(),
             run.settings.duration.as_secs_f64(),
@@ -261,6 +272,7 @@ mod tests {
             verdicts_differing: 0,
             latency_ms: Percentiles::of(&h),
             service_ms: Percentiles::of(&h),
+            generator_lag_ms: Percentiles::default(),
             classes: vec![],
         }
     }
@@ -310,5 +322,7 @@ mod tests {
             ),
             "{text}"
         );
+        // no lag measured: a dash, not zeros
+        assert!(text.contains(" ms | – |\n"), "{text}");
     }
 }

@@ -174,6 +174,10 @@ pub struct Tally {
     pub latency: Histogram<u64>,
     /// The service time each reply reports (`compute_us`), µs.
     pub service: Histogram<u64>,
+    /// Open loop: how late each request was handed to its transport after
+    /// its intended send time, µs — the generator's own share of the
+    /// latency (its timer, its tasks waking). Empty in the closed loop.
+    pub lag: Histogram<u64>,
     /// Latency by class of the mix, µs.
     pub classes: BTreeMap<String, Histogram<u64>>,
     /// Failed requests by code (gRPC status name, `TIMEOUT`, …).
@@ -197,6 +201,7 @@ impl Tally {
         Tally {
             latency: histogram(),
             service: histogram(),
+            lag: histogram(),
             classes: BTreeMap::new(),
             errors: BTreeMap::new(),
             sent: 0,
@@ -291,6 +296,20 @@ struct Shared {
 }
 
 impl Shared {
+    /// Request `released` (its intended send time) is being handed to the
+    /// transport now.
+    fn record_lag(&self, released: Instant) {
+        if !self.window.counts(released) {
+            return;
+        }
+        let us = (released.elapsed().as_micros() as u64).max(1);
+        self.tally
+            .lock()
+            .expect("no panics while tallying")
+            .lag
+            .saturating_record(us);
+    }
+
     fn record(&self, released: Instant, index: usize, outcome: Result<Reply, String>) {
         if !self.window.counts(released) {
             return;
@@ -563,6 +582,7 @@ async fn open_controller(
                 let shared = shared.clone();
                 calls.spawn(async move {
                     let item = &shared.mix[index % shared.mix.len()];
+                    shared.record_lag(at);
                     let outcome = match tokio::time::timeout_at(
                         (at + shared.settings.timeout).into(),
                         call(&mut conn, item),
@@ -618,6 +638,7 @@ async fn open_stream_controller(
                     }
                     let s = stream.as_ref().expect("opened above");
                     let item = &shared.mix[index % shared.mix.len()];
+                    shared.record_lag(at);
                     if s.tx.send(item.grpc.clone()).await.is_err() {
                         stream = None;
                         shared.record(at, index, Err("STREAM_BROKEN".into()));
