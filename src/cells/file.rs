@@ -23,7 +23,7 @@
 //! [`CellTable::save`] writes a temporary file beside the target and renames it,
 //! so a reader never sees half a table.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use super::dependence::JointDependence;
@@ -31,7 +31,7 @@ use super::error::TableFileError;
 use super::grid::{Axis, Grid, GridSpec};
 use super::layout::Layout;
 use super::table::{CellTable, dynamics_fingerprint};
-use crate::robot::{MAX_DOF, RobotModel, fnv1a64};
+use crate::robot::{Fnv1a64, MAX_DOF, RobotModel, fnv1a64};
 
 /// The file's first eight bytes.
 pub const MAGIC: [u8; 8] = *b"RGCELLS\0";
@@ -40,6 +40,8 @@ pub const FORMAT_VERSION: u32 = 2;
 
 const HEADER: usize = 48;
 const PER_JOINT: usize = 32;
+/// Bytes of cells read and decoded at a time by [`CellTable::load`].
+const READ_CHUNK: usize = 1 << 20;
 
 fn u32_at(b: &[u8], o: usize) -> u32 {
     u32::from_le_bytes(b[o..o + 4].try_into().expect("4 bytes"))
@@ -118,20 +120,49 @@ impl CellTable {
     }
 
     /// Reads a table from `path` for `model`; see [`CellTable::from_bytes`].
+    /// The file is read in chunks and its cells go straight into the table:
+    /// the process never holds the file image and the table at once (the
+    /// default table's 43 MB, once instead of twice at start-up).
     pub fn load(path: impl AsRef<Path>, model: &RobotModel) -> Result<CellTable, TableFileError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| TableFileError::Io {
+        let io = |source| TableFileError::Io {
             path: PathBuf::from(path),
             source,
-        })?;
-        CellTable::from_bytes(&bytes, model)
+        };
+        let mut f = std::fs::File::open(path).map_err(io)?;
+        let len = f.metadata().map_err(io)?.len();
+        CellTable::read_from(&mut f, len, model, READ_CHUNK, io)
     }
 
     /// Parses a file image for `model`, refusing a wrong magic or version, a
     /// truncated or over-long file, a bad checksum, another robot file or other
     /// dynamic parameters, and inconsistent content.
     pub fn from_bytes(b: &[u8], model: &RobotModel) -> Result<CellTable, TableFileError> {
-        let found = b.len() as u64;
+        // (reading a slice of the length given cannot fail)
+        let io = |source| TableFileError::Io {
+            path: PathBuf::from("(file image in memory)"),
+            source,
+        };
+        CellTable::read_from(&mut &b[..], b.len() as u64, model, READ_CHUNK, io)
+    }
+
+    /// The table of the `found` bytes `r` yields, in the order of the
+    /// checks of [`CellTable::from_bytes`], the cells read `chunk` bytes at a
+    /// time (rounded down to whole `f32`s, at least one); `io` names a read
+    /// that fails.
+    fn read_from(
+        r: &mut impl Read,
+        found: u64,
+        model: &RobotModel,
+        chunk: usize,
+        io: impl Fn(std::io::Error) -> TableFileError,
+    ) -> Result<CellTable, TableFileError> {
+        let chunk = (chunk / 4).max(1) * 4;
+        // the header (all of the file when it is shorter)
+        let mut header = [0u8; HEADER];
+        let b = &mut header[..found.min(HEADER as u64) as usize];
+        r.read_exact(b).map_err(&io)?;
+        let b = &*b;
         if b.len() < MAGIC.len() || b[..8] != MAGIC {
             if b.len() >= MAGIC.len() || !MAGIC.starts_with(b) {
                 return Err(TableFileError::BadMagic {
@@ -183,9 +214,37 @@ impl CellTable {
         if found > expected {
             return Err(TableFileError::TrailingData { expected, found });
         }
-        let body = b.len() - 8;
-        let stored = u64_at(b, body);
-        let computed = fnv1a64(&b[..body]);
+        // the rest, hashed as it comes: the joints, the cells (decoded in
+        // chunks), the slopes, the checksum
+        let mut hash = Fnv1a64::new();
+        hash.update(b);
+        let mut joints = vec![0u8; PER_JOINT * n];
+        r.read_exact(&mut joints).map_err(&io)?;
+        hash.update(&joints);
+        // (the length matched the header: the cells fit in the file read)
+        let cell_bytes =
+            (expected as usize) - HEADER - PER_JOINT * n - 8 * CellTable::slope_count(n) - 8;
+        let mut data: Vec<f32> = Vec::with_capacity(cell_bytes / 4);
+        let mut buf = vec![0u8; chunk.min(cell_bytes)];
+        let mut left = cell_bytes;
+        while left > 0 {
+            let part = &mut buf[..chunk.min(left)];
+            r.read_exact(part).map_err(&io)?;
+            hash.update(part);
+            data.extend(
+                part.chunks_exact(4)
+                    .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))),
+            );
+            left -= part.len();
+        }
+        drop(buf);
+        let mut slope_bytes = vec![0u8; 8 * CellTable::slope_count(n)];
+        r.read_exact(&mut slope_bytes).map_err(&io)?;
+        hash.update(&slope_bytes);
+        let mut sum = [0u8; 8];
+        r.read_exact(&mut sum).map_err(&io)?;
+        let stored = u64::from_le_bytes(sum);
+        let computed = hash.finish();
         if stored != computed {
             return Err(TableFileError::Checksum { stored, computed });
         }
@@ -222,10 +281,10 @@ impl CellTable {
         let mut limits = Vec::with_capacity(n);
         let mut points = Vec::with_capacity(n);
         for j in 0..n {
-            let o = HEADER + PER_JOINT * j;
-            counts.push(u32_at(b, o));
-            limits.push((f64_at(b, o + 8), f64_at(b, o + 16)));
-            points.push(f64_at(b, o + 24));
+            let o = PER_JOINT * j;
+            counts.push(u32_at(&joints, o));
+            limits.push((f64_at(&joints, o + 8), f64_at(&joints, o + 16)));
+            points.push(f64_at(&joints, o + 24));
         }
         let spec = GridSpec::new(counts).map_err(|e| invalid(e.to_string()))?;
         spec.validate(n, &JointDependence::analyse(model))
@@ -254,19 +313,13 @@ impl CellTable {
                 *v = p;
             }
         }
-        let start = HEADER + PER_JOINT * n;
-        let slopes_at = body - 8 * CellTable::slope_count(n);
-        let slopes: Vec<f64> = b[slopes_at..body]
+        let slopes: Vec<f64> = slope_bytes
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
         if let Some(x) = slopes.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
             return Err(invalid(format!("a slope bound is {x}")));
         }
-        let data: Vec<f32> = b[start..slopes_at]
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes")))
-            .collect();
         for (e, pair) in data.chunks_exact(2).enumerate() {
             let (lo, hi) = (pair[0], pair[1]);
             if lo.is_nan()
@@ -285,5 +338,62 @@ impl CellTable {
         table.robot_hash = robot_hash;
         table.params_hash = params_hash;
         Ok(table)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cells::GridSpec;
+
+    fn io(source: std::io::Error) -> TableFileError {
+        TableFileError::Io {
+            path: PathBuf::from("test"),
+            source,
+        }
+    }
+
+    #[test]
+    fn a_table_read_in_chunks_of_any_size_is_the_table() {
+        let model = RobotModel::puma560();
+        let spec = GridSpec::parse("3x2x2x2", &model).unwrap();
+        let t = CellTable::build(&model, &spec, |_, _| {}).unwrap();
+        let bytes = t.to_bytes();
+        let read = |b: &[u8], found: usize, chunk: usize| {
+            CellTable::read_from(&mut &b[..], found as u64, &model, chunk, io)
+        };
+        for chunk in [1, 4, 8, 12, 4096, READ_CHUNK] {
+            let back = read(&bytes, bytes.len(), chunk).unwrap();
+            assert_eq!(back.to_bytes(), bytes, "chunk {chunk}");
+        }
+        // a byte of a cell flipped: the checksum over the chunks refuses it
+        let mut flipped = bytes.clone();
+        // (in the second 12-byte chunk of the cells)
+        flipped[HEADER + PER_JOINT * model.dof() + 13] ^= 0x10;
+        for chunk in [4, 12, READ_CHUNK] {
+            let e = read(&flipped, flipped.len(), chunk).unwrap_err();
+            assert!(
+                matches!(e, TableFileError::Checksum { .. }),
+                "chunk {chunk}: {e}"
+            );
+        }
+        // a file that shrinks while it is read: an I/O error, never a table
+        let e = read(&bytes[..bytes.len() - 100], bytes.len(), 12).unwrap_err();
+        assert!(
+            matches!(&e, TableFileError::Io { source, .. } if source.kind() == std::io::ErrorKind::UnexpectedEof),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_hash_of_parts_is_the_hash_of_the_whole() {
+        let bytes: Vec<u8> = (0..1000u32).map(|i| (i * 7 + i / 13) as u8).collect();
+        for cut in [0, 1, 499, 1000] {
+            let mut h = Fnv1a64::new();
+            h.update(&bytes[..cut]);
+            h.update(&bytes[cut..]);
+            assert_eq!(h.finish(), fnv1a64(&bytes), "cut at {cut}");
+        }
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
     }
 }

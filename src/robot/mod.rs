@@ -34,8 +34,8 @@ pub use dynamics::{
 pub use file::{MAX_CAPSULES, MAX_DOF, PUMA560_TOML, RobotFileError};
 pub use kinematics::{forward_kinematics, link_transform};
 pub use model::{
-    Capsule, ControlLaw, Controller, Dh, JointLimits, Link, Motor, RobotModel, StateUncertainty,
-    Twist, fnv1a64,
+    Capsule, ControlLaw, Controller, Dh, Fnv1a64, JointLimits, Link, Motor, RobotModel,
+    StateUncertainty, Twist, fnv1a64,
 };
 pub use report::{DynamicsReport, InputError, MAX_DYNAMICS_INPUT, check_joint_vector};
 pub use rnea::{Terms, bias_torque, coriolis_torque, gravity_torque, rnea, rnea_terms};
