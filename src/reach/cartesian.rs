@@ -347,9 +347,29 @@ fn remainder_bound(rho: f64) -> f64 {
 /// dot 3, lever weight 1, the sum over `3 + n` terms).
 const SUPPORT_ERR: f64 = 7.105427357601002e-15;
 
+/// The storage of a [`Linearization`], kept between linearisations so that
+/// a caller linearising at every span allocates once
+/// ([`Linearization::with_buffers`], [`Linearization::into_buffers`]).
+#[derive(Clone, Debug, Default)]
+pub struct LinearizationBuffers {
+    center_mr: Vec<([f64; 3], [f64; 3])>,
+    remainders: Vec<f64>,
+}
+
 impl<'g> Linearization<'g> {
     /// Linearises `model` over the joint box `q` (rad).
     pub fn new(model: &RobotModel, geometry: &'g CartesianModel, q: &[Interval]) -> Self {
+        Self::with_buffers(model, geometry, q, LinearizationBuffers::default())
+    }
+
+    /// [`Linearization::new`] in `buffers` (cleared first; the result is the
+    /// same whatever they held).
+    pub fn with_buffers(
+        model: &RobotModel,
+        geometry: &'g CartesianModel,
+        q: &[Interval],
+        buffers: LinearizationBuffers,
+    ) -> Self {
         let n = model.dof();
         assert_eq!(q.len(), n, "Linearization: q has the wrong length");
         assert!(n <= MAX_DOF, "Linearization: more than MAX_DOF joints");
@@ -373,8 +393,14 @@ impl<'g> Linearization<'g> {
             *tm = rm * (rm + 2.0 * prefix);
             prefix += rm;
         }
-        let mut center_mr = Vec::with_capacity(geometry.points.len());
-        let mut remainders = Vec::with_capacity(geometry.points.len());
+        let LinearizationBuffers {
+            mut center_mr,
+            mut remainders,
+        } = buffers;
+        center_mr.clear();
+        remainders.clear();
+        center_mr.reserve(geometry.points.len());
+        remainders.reserve(geometry.points.len());
         for p in &geometry.points {
             let Some(k) = p.link else {
                 center_mr.push(([0.0; 3], [0.0; 3]));
@@ -394,6 +420,14 @@ impl<'g> Linearization<'g> {
             axes_mr,
             r,
             geometry,
+        }
+    }
+
+    /// Its storage, for the next [`Linearization::with_buffers`].
+    pub fn into_buffers(self) -> LinearizationBuffers {
+        LinearizationBuffers {
+            center_mr: self.center_mr,
+            remainders: self.remainders,
         }
     }
 
@@ -762,6 +796,36 @@ mod tests {
     /// kinematics, `½ Σ_m L_m t_m` in intervals), so they bound the exact
     /// values, and are as tight to rounding; over random boxes of every
     /// width, including points and boxes reaching the joint limits.
+    #[test]
+    fn reused_buffers_give_the_linearization_of_fresh_ones() {
+        let model = RobotModel::puma560();
+        let geo = CartesianModel::new(&model);
+        let mut seed = 0x5eed_u64;
+        let mut buffers = LinearizationBuffers::default();
+        for round in 0..200 {
+            let w = [0.0, 1e-4, 0.2, 1.5][round % 4];
+            let q = random_box(&model, w, &mut seed);
+            let fresh = Linearization::new(&model, &geo, &q);
+            let reused = Linearization::with_buffers(&model, &geo, &q, buffers);
+            // bit for bit, whatever the buffers held before
+            let bits = |l: &Linearization<'_>| -> Vec<u64> {
+                l.center_mr
+                    .iter()
+                    .flat_map(|(m, r)| m.iter().chain(r))
+                    .chain(&l.remainders)
+                    .map(|x| x.to_bits())
+                    .collect()
+            };
+            assert_eq!(bits(&reused), bits(&fresh), "round {round}");
+            let n = [0.6, -0.3, 0.74];
+            assert_eq!(
+                reused.max_support(n, 1.0).to_bits(),
+                fresh.max_support(n, 1.0).to_bits()
+            );
+            buffers = reused.into_buffers();
+        }
+    }
+
     #[test]
     fn float_centres_and_remainders_enclose_the_interval_reference() {
         let model = RobotModel::puma560();

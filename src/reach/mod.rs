@@ -19,8 +19,8 @@ mod frames;
 mod sampled;
 
 pub use cartesian::{
-    CapsuleEnclosure, CapsuleGeometry, CartesianModel, Linearization, LinkEnclosure, LinkGeometry,
-    PointEnclosure, link_enclosures,
+    CapsuleEnclosure, CapsuleGeometry, CartesianModel, Linearization, LinearizationBuffers,
+    LinkEnclosure, LinkGeometry, PointEnclosure, link_enclosures,
 };
 pub use error_dynamics::{
     DIRECTIONS, ERR_DIM, ErrorInterval, ErrorReach, HOM_BLOCK, InitialError, InputPhases,

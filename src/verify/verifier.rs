@@ -44,7 +44,7 @@ use crate::cells::{CellError, CellTable, TorqueEngine};
 use crate::interval::Interval;
 use crate::reach::{
     CartesianModel, DIRECTIONS, ErrorEnvelope, ErrorInterval, ErrorReach, HOM_BLOCK, InitialError,
-    InputPhases, Linearization, MotionBounds, ReachError, SampledControl,
+    InputPhases, Linearization, LinearizationBuffers, MotionBounds, ReachError, SampledControl,
 };
 use crate::robot::{Data, MAX_DOF, RobotModel};
 use crate::trajectory::{BrakingGrid, Timeline, Trajectory, TrajectoryError, stop_trajectory};
@@ -881,6 +881,8 @@ struct CandidateCheck<'a> {
     ver: &'a Verifier,
     r: &'a Request,
     data: Data<Interval>,
+    /// The link sets' storage, reused from span to span.
+    lin: LinearizationBuffers,
 }
 
 /// The parts of one joint's error bounds over a span that do not depend on
@@ -928,6 +930,7 @@ impl<'a> CandidateCheck<'a> {
             ver,
             r,
             data: Data::new(&ver.model),
+            lin: LinearizationBuffers::default(),
         }
     }
 
@@ -1155,6 +1158,9 @@ impl<'a> CandidateCheck<'a> {
         } else {
             None
         };
+        if let Some(l) = lin {
+            self.lin = l.into_buffers();
+        }
         let kept = (want.keep && violation.is_none()).then(|| Kept {
             span,
             parts: parts.to_vec(),
@@ -1224,7 +1230,7 @@ impl<'a> CandidateCheck<'a> {
     /// every link for every configuration in `q`.
     fn link_sets(&mut self, q: &[Interval]) -> Linearization<'a> {
         let v = self.ver;
-        Linearization::new(&v.model, &v.geometry, q)
+        Linearization::with_buffers(&v.model, &v.geometry, q, std::mem::take(&mut self.lin))
     }
 
     /// The clearance of the link sets `lin` to the human until `t1` (light
