@@ -21,7 +21,8 @@
 //! `1.875 Δ/T` at `u = ½` and peak acceleration `(10/√3) Δ/T²`.
 
 use super::error::{TrajectoryError, all_finite, finite, length, positive_duration};
-use super::piecewise::{Piece, Trajectory};
+use super::piece::Piece;
+use super::piecewise::Trajectory;
 use super::polynomial::{MAX_COEFFS, Polynomial};
 use super::state::JointState;
 

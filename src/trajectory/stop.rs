@@ -28,7 +28,8 @@
 //! pulse — `docs/maths.md` §3.)
 
 use super::error::{TrajectoryError, all_finite, length, positive_duration};
-use super::piecewise::{Piece, Trajectory};
+use super::piece::Piece;
+use super::piecewise::Trajectory;
 use super::state::JointState;
 
 /// Largest number of braking times a [`BrakingGrid`] may hold.
