@@ -11,7 +11,7 @@
 
 use std::f64::consts::{FRAC_PI_2, TAU};
 
-use super::arith::{Interval, IntervalError, round_down, round_up};
+use super::{Interval, IntervalError, round_down, round_up};
 
 /// Arguments beyond this magnitude get the full range `[-1, 1]`: the lattice of
 /// extrema can no longer be located reliably in `f64`.

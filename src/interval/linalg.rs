@@ -9,7 +9,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::arith::Interval;
+use super::Interval;
 
 /// A column vector of intervals (an axis-aligned box).
 pub type IntervalVector = DVector<Interval>;

@@ -6,16 +6,27 @@
 //! interval computation encloses the exact real result for every choice of
 //! members of its arguments. No CPU rounding-mode switches, no CPU feature flags.
 //!
-//! * `arith` — the type, `+ - * /`, `sqr`, hull, intersection, width, midpoint and radius;
+//! * `interval` — the type, its constructors and queries, hull, intersection,
+//!   width, midpoint and radius;
+//! * `arith` — `+ - * /`, the point forms, `sqr`, the checked division;
+//! * `round` — outward rounding of one float ([`round_up`], [`round_down`],
+//!   [`TINY`]);
+//! * `error` — [`IntervalError`];
 //! * `elementary` — `sqrt`, `sin`, `cos` with extrema and a margin for libm;
 //! * `linalg` — interval vectors and matrices on nalgebra.
 
 mod arith;
 mod elementary;
+mod error;
+#[allow(clippy::module_inception)]
+mod interval;
 mod linalg;
+mod round;
 
-pub use arith::{Interval, IntervalError, TINY, round_down, round_up};
+pub use error::IntervalError;
+pub use interval::Interval;
 pub use linalg::{
     IntervalMatrix, IntervalVector, box_around, hull_matrix, hull_vector, matrix_contains,
     mid_matrix, mid_vector, point_matrix, point_vector, rad_matrix, rad_vector, vector_contains,
 };
+pub use round::{TINY, round_down, round_up};
