@@ -83,6 +83,24 @@ pub fn rnea_terms<S: Scalar>(
         q.len() == n && qd.len() == n && qdd.len() == n && tau.len() == n,
         "rnea: slices must have the model's DOF length"
     );
+    forward_pass(model, data, q, qd, qdd, terms);
+    backward_pass(model, data, qd, qdd, terms, tau);
+}
+
+/// The forward pass of [`rnea_terms`], base to tip: each link's angular
+/// velocity and acceleration and the linear acceleration of its frame origin
+/// and centre of mass, in link coordinates; leaves the force `m a_c` and the
+/// moment `I ω̇ + ω × I ω` on each link in `data.force`, `data.moment` and the
+/// joint's `(sin θ, cos θ)` in `data.sc` for the backward pass.
+#[inline(always)]
+fn forward_pass<S: Scalar>(
+    model: &RobotModel,
+    data: &mut Data<S>,
+    q: &[S],
+    qd: &[S],
+    qdd: &[S],
+    terms: Terms,
+) {
     // The base is at rest: ω₀ = ω̇₀ = 0, so link 1's angular velocity and
     // acceleration are just Rx(α)ᵀ of the joint's own (Rz(θ)ᵀ leaves z alone),
     // and a vertical gravity vector passes Rz(θ)ᵀ unchanged too — exact, and
@@ -140,6 +158,22 @@ pub fn rnea_terms<S: Scalar>(
         wd = wd_new;
         vd = vd_new;
     }
+}
+
+/// The backward pass of [`rnea_terms`], tip to base: the force and moment
+/// each link transmits to its predecessor, from the link forces of the
+/// forward pass, and their components on the joint axes, plus rotor inertia
+/// and friction, into `tau` (N·m).
+#[inline(always)]
+fn backward_pass<S: Scalar>(
+    model: &RobotModel,
+    data: &Data<S>,
+    qd: &[S],
+    qdd: &[S],
+    terms: Terms,
+    tau: &mut [S],
+) {
+    let n = model.dof();
     let mut f: V3<S> = zero3();
     let mut nn: V3<S> = zero3();
     for i in (0..n).rev() {
