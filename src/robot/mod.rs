@@ -7,13 +7,21 @@
 //! [`Interval`](crate::interval::Interval) for sound enclosures over a box of
 //! states, [`Dual`](crate::scalar::Dual) for exact derivatives.
 //!
-//! * [`RobotModel::from_file`] / [`RobotModel::puma560`] — load and validate;
-//! * [`forward_kinematics`] — base → link frames (paper Sec. IV-B, `F(q)`);
-//! * [`rnea`] and friends — `τ = H q̈ + C q̇ + F + g` (paper eq. 1);
-//! * [`crba`] / [`inertia_matrix`] — `H(q)`, independently of RNEA;
-//! * [`christoffel`] — `Γ_ijk`, so `C(q, q̇) q̇ = Σ Γ_ijk q̇_j q̇_k`;
-//! * [`forward_dynamics`], [`rk4_step`] — the plant, for simulation;
-//! * [`DynamicsReport`] — the debugging object of `reachguard dynamics`.
+//! Files, one concept each:
+//! * `file/` — the robot file: [`RobotModel::from_file`] /
+//!   [`RobotModel::puma560`] — load and validate, [`RobotFileError`];
+//! * `model` — [`RobotModel`] and its parts (DH, inertia, motor, limits,
+//!   controller, capsules);
+//! * `data` — [`Data`], the scratch of every algorithm;
+//! * `kinematics` — [`forward_kinematics`] — base → link frames (paper Sec.
+//!   IV-B, `F(q)`);
+//! * `rnea` — [`rnea`] and friends — `τ = H q̈ + C q̇ + F + g` (paper eq. 1);
+//! * `crba` — [`crba`] / [`inertia_matrix`] — `H(q)`, independently of RNEA;
+//! * `dynamics` — [`christoffel`] — `Γ_ijk`, so `C(q, q̇) q̇ = Σ Γ_ijk q̇_j q̇_k`;
+//!   [`forward_dynamics`] — the plant's accelerations;
+//! * `rk4` — [`rk4_step`] — the plant integrated, for simulation;
+//! * [`spatial`] — 3-vectors, 3×3 matrices and rigid transforms over any scalar;
+//! * `report` — [`DynamicsReport`] — the debugging object of `reachguard dynamics`.
 
 mod crba;
 mod data;
@@ -22,8 +30,8 @@ mod file;
 mod kinematics;
 mod model;
 mod report;
+mod rk4;
 mod rnea;
-mod simulate;
 pub mod spatial;
 
 pub use crba::{crba, inertia_matrix};
@@ -38,5 +46,5 @@ pub use model::{
     StateUncertainty, Twist, fnv1a64,
 };
 pub use report::{DynamicsReport, InputError, MAX_DYNAMICS_INPUT, check_joint_vector};
+pub use rk4::{TorqueLaw, rk4_step};
 pub use rnea::{Terms, bias_torque, coriolis_torque, gravity_torque, rnea, rnea_terms};
-pub use simulate::{TorqueLaw, rk4_step, simulate};

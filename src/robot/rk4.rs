@@ -51,25 +51,3 @@ pub fn rk4_step<L: TorqueLaw>(
     }
     Ok(())
 }
-
-/// Integrates from `t0` for `steps` steps of `h` (s), calling `observe(t, q, qd)`
-/// after every step.
-#[allow(clippy::too_many_arguments)]
-pub fn simulate<L: TorqueLaw>(
-    model: &RobotModel,
-    data: &mut Data<f64>,
-    law: &mut L,
-    t0: f64,
-    h: f64,
-    steps: usize,
-    q: &mut [f64],
-    qd: &mut [f64],
-    mut observe: impl FnMut(f64, &[f64], &[f64]),
-) -> Result<(), DynamicsError> {
-    for s in 0..steps {
-        let t = t0 + s as f64 * h;
-        rk4_step(model, data, law, t, h, q, qd)?;
-        observe(t + h, q, qd);
-    }
-    Ok(())
-}
