@@ -158,187 +158,286 @@ impl CellTable {
         io: impl Fn(std::io::Error) -> TableFileError,
     ) -> Result<CellTable, TableFileError> {
         let chunk = (chunk / 4).max(1) * 4;
-        // the header (all of the file when it is shorter)
-        let mut header = [0u8; HEADER];
-        let b = &mut header[..found.min(HEADER as u64) as usize];
-        r.read_exact(b).map_err(&io)?;
-        let b = &*b;
-        if b.len() < MAGIC.len() || b[..8] != MAGIC {
-            if b.len() >= MAGIC.len() || !MAGIC.starts_with(b) {
-                return Err(TableFileError::BadMagic {
-                    found: b[..b.len().min(8)].to_vec(),
-                    expected: MAGIC.to_vec(),
-                });
-            }
-            return Err(TableFileError::Truncated {
-                expected: (HEADER + 8) as u64,
-                found,
-            });
-        }
-        if b.len() < 12 {
-            return Err(TableFileError::Truncated {
-                expected: (HEADER + 8) as u64,
-                found,
-            });
-        }
-        let version = u32_at(b, 8);
-        if version != FORMAT_VERSION {
-            return Err(TableFileError::UnsupportedVersion {
-                found: version,
-                supported: FORMAT_VERSION,
-            });
-        }
-        if b.len() < HEADER {
-            return Err(TableFileError::Truncated {
-                expected: (HEADER + 8) as u64,
-                found,
-            });
-        }
-        let invalid = |reason: String| TableFileError::Invalid { reason };
-        let n = u32_at(b, 12) as usize;
-        let cells = u64_at(b, 32);
-        let entries = u32_at(b, 40) as usize;
-        if n == 0 || n > MAX_DOF {
-            return Err(invalid(format!("{n} joints (1 to {MAX_DOF} allowed)")));
-        }
-        let expected = (entries as u64)
-            .checked_mul(8)
-            .and_then(|e| e.checked_mul(cells))
-            .and_then(|d| {
-                d.checked_add((HEADER + PER_JOINT * n + 8 + 8 * CellTable::slope_count(n)) as u64)
-            })
-            .ok_or_else(|| invalid(format!("{cells} cells of {entries} intervals overflow")))?;
-        if found < expected {
-            return Err(TableFileError::Truncated { expected, found });
-        }
-        if found > expected {
-            return Err(TableFileError::TrailingData { expected, found });
-        }
-        // the rest, hashed as it comes: the joints, the cells (decoded in
-        // chunks), the slopes, the checksum
-        let mut hash = Fnv1a64::new();
-        hash.update(b);
-        let mut joints = vec![0u8; PER_JOINT * n];
-        r.read_exact(&mut joints).map_err(&io)?;
-        hash.update(&joints);
-        // (the length matched the header: the cells fit in the file read)
-        let cell_bytes =
-            (expected as usize) - HEADER - PER_JOINT * n - 8 * CellTable::slope_count(n) - 8;
-        let mut data: Vec<f32> = Vec::with_capacity(cell_bytes / 4);
-        let mut buf = vec![0u8; chunk.min(cell_bytes)];
-        let mut left = cell_bytes;
-        while left > 0 {
-            let part = &mut buf[..chunk.min(left)];
-            r.read_exact(part).map_err(&io)?;
-            hash.update(part);
-            data.extend(
-                part.chunks_exact(4)
-                    .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))),
-            );
-            left -= part.len();
-        }
-        drop(buf);
-        let mut slope_bytes = vec![0u8; 8 * CellTable::slope_count(n)];
-        r.read_exact(&mut slope_bytes).map_err(&io)?;
-        hash.update(&slope_bytes);
-        let mut sum = [0u8; 8];
-        r.read_exact(&mut sum).map_err(&io)?;
-        let stored = u64::from_le_bytes(sum);
-        let computed = hash.finish();
-        if stored != computed {
-            return Err(TableFileError::Checksum { stored, computed });
-        }
-        let robot_hash = u64_at(b, 16);
-        if robot_hash != model.source_hash {
-            return Err(TableFileError::RobotHashMismatch {
-                table: robot_hash,
-                robot: model.source_hash,
-            });
-        }
-        let params_hash = u64_at(b, 24);
-        let ours = dynamics_fingerprint(model);
-        if params_hash != ours {
-            return Err(TableFileError::ParameterMismatch {
-                table: params_hash,
-                robot: ours,
-            });
-        }
-        // content
-        if n != model.dof() {
-            return Err(invalid(format!(
-                "{n} joints, the robot has {}",
-                model.dof()
-            )));
-        }
-        let layout = Layout::new(n);
-        if entries != layout.entries {
-            return Err(invalid(format!(
-                "{entries} intervals per cell, expected {}",
-                layout.entries
-            )));
-        }
-        let mut counts = Vec::with_capacity(n);
-        let mut limits = Vec::with_capacity(n);
-        let mut points = Vec::with_capacity(n);
-        for j in 0..n {
-            let o = PER_JOINT * j;
-            counts.push(u32_at(&joints, o));
-            limits.push((f64_at(&joints, o + 8), f64_at(&joints, o + 16)));
-            points.push(f64_at(&joints, o + 24));
-        }
-        let spec = GridSpec::new(counts).map_err(|e| invalid(e.to_string()))?;
-        spec.validate(n, &JointDependence::analyse(model))
-            .map_err(|e| invalid(e.to_string()))?;
-        if spec.total_cells() as u64 != cells {
-            return Err(invalid(format!(
-                "{cells} cells, the grid {spec} has {}",
-                spec.total_cells()
-            )));
-        }
-        for (j, (&(lo, hi), l)) in limits.iter().zip(&model.links).enumerate() {
-            if lo.to_bits() != l.limits.q_min.to_bits() || hi.to_bits() != l.limits.q_max.to_bits()
-            {
-                return Err(invalid(format!(
-                    "limits of q{} differ from the robot's",
-                    j + 1
-                )));
-            }
-        }
-        let mut grid = Grid::new(&spec, model).map_err(|e| invalid(e.to_string()))?;
-        for (axis, &p) in grid.axes.iter_mut().zip(&points) {
-            if let Axis::Point(v) = axis {
-                if !p.is_finite() {
-                    return Err(invalid(format!("evaluation point {p} is not finite")));
-                }
-                *v = p;
-            }
-        }
-        let slopes: Vec<f64> = slope_bytes
-            .chunks_exact(8)
-            .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
-            .collect();
-        if let Some(x) = slopes.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
-            return Err(invalid(format!("a slope bound is {x}")));
-        }
-        for (e, pair) in data.chunks_exact(2).enumerate() {
-            let (lo, hi) = (pair[0], pair[1]);
-            if lo.is_nan()
-                || hi.is_nan()
-                || lo > hi
-                || lo == f32::INFINITY
-                || hi == f32::NEG_INFINITY
-            {
-                return Err(invalid(format!(
-                    "interval {e} (cell {}) is [{lo}, {hi}]",
-                    e / layout.entries
-                )));
-            }
-        }
-        let mut table = CellTable::from_parts(model, spec, grid, data, slopes);
-        table.robot_hash = robot_hash;
-        table.params_hash = params_hash;
-        Ok(table)
+        let header = read_header(r, found, &io)?;
+        let body = read_body(r, &header, chunk, &io)?;
+        check_binding(&header, model)?;
+        table_of(model, &header, body)
     }
+}
+
+/// A header that passed the checks of its own: magic, version, joints, and a
+/// file length that matches it.
+struct Header {
+    /// The header's bytes (hashed with the rest).
+    bytes: [u8; HEADER],
+    /// Joints `n`.
+    joints: usize,
+    /// Cells in the file.
+    cells: u64,
+    /// Intervals per cell.
+    entries: usize,
+    /// The file length the header implies, bytes.
+    expected: u64,
+}
+
+/// The rest of the file, read and hashed, its checksum verified.
+struct Body {
+    /// Per joint: cells, zeros, `q_min`, `q_max`, evaluation point.
+    joints: Vec<u8>,
+    /// Per cell, per interval: `lo`, `hi`.
+    data: Vec<f32>,
+    /// The slope bounds (`f64`, little-endian).
+    slope_bytes: Vec<u8>,
+}
+
+/// A file whose content does not make a table.
+fn invalid(reason: String) -> TableFileError {
+    TableFileError::Invalid { reason }
+}
+
+/// The header of a file of `found` bytes (all of the file when it is
+/// shorter): magic, version, truncation, joints, and the length the header
+/// implies against `found` (truncated or trailing data).
+fn read_header(
+    r: &mut impl Read,
+    found: u64,
+    io: &impl Fn(std::io::Error) -> TableFileError,
+) -> Result<Header, TableFileError> {
+    let mut header = [0u8; HEADER];
+    let b = &mut header[..found.min(HEADER as u64) as usize];
+    r.read_exact(b).map_err(io)?;
+    let b = &*b;
+    if b.len() < MAGIC.len() || b[..8] != MAGIC {
+        if b.len() >= MAGIC.len() || !MAGIC.starts_with(b) {
+            return Err(TableFileError::BadMagic {
+                found: b[..b.len().min(8)].to_vec(),
+                expected: MAGIC.to_vec(),
+            });
+        }
+        return Err(TableFileError::Truncated {
+            expected: (HEADER + 8) as u64,
+            found,
+        });
+    }
+    if b.len() < 12 {
+        return Err(TableFileError::Truncated {
+            expected: (HEADER + 8) as u64,
+            found,
+        });
+    }
+    let version = u32_at(b, 8);
+    if version != FORMAT_VERSION {
+        return Err(TableFileError::UnsupportedVersion {
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    if b.len() < HEADER {
+        return Err(TableFileError::Truncated {
+            expected: (HEADER + 8) as u64,
+            found,
+        });
+    }
+    let n = u32_at(b, 12) as usize;
+    let cells = u64_at(b, 32);
+    let entries = u32_at(b, 40) as usize;
+    if n == 0 || n > MAX_DOF {
+        return Err(invalid(format!("{n} joints (1 to {MAX_DOF} allowed)")));
+    }
+    let expected = (entries as u64)
+        .checked_mul(8)
+        .and_then(|e| e.checked_mul(cells))
+        .and_then(|d| {
+            d.checked_add((HEADER + PER_JOINT * n + 8 + 8 * CellTable::slope_count(n)) as u64)
+        })
+        .ok_or_else(|| invalid(format!("{cells} cells of {entries} intervals overflow")))?;
+    if found < expected {
+        return Err(TableFileError::Truncated { expected, found });
+    }
+    if found > expected {
+        return Err(TableFileError::TrailingData { expected, found });
+    }
+    Ok(Header {
+        bytes: header,
+        joints: n,
+        cells,
+        entries,
+        expected,
+    })
+}
+
+/// The rest after `header`, hashed as it comes: the joints, the cells
+/// (decoded `chunk` bytes at a time, [`read_cells`]), the slopes, the
+/// checksum — which must be the hash of everything before it.
+fn read_body(
+    r: &mut impl Read,
+    header: &Header,
+    chunk: usize,
+    io: &impl Fn(std::io::Error) -> TableFileError,
+) -> Result<Body, TableFileError> {
+    let n = header.joints;
+    let mut hash = Fnv1a64::new();
+    hash.update(&header.bytes);
+    let mut joints = vec![0u8; PER_JOINT * n];
+    r.read_exact(&mut joints).map_err(io)?;
+    hash.update(&joints);
+    // (the length matched the header: the cells fit in the file read)
+    let cell_bytes =
+        (header.expected as usize) - HEADER - PER_JOINT * n - 8 * CellTable::slope_count(n) - 8;
+    let data = read_cells(r, cell_bytes, chunk, &mut hash, io)?;
+    let mut slope_bytes = vec![0u8; 8 * CellTable::slope_count(n)];
+    r.read_exact(&mut slope_bytes).map_err(io)?;
+    hash.update(&slope_bytes);
+    let mut sum = [0u8; 8];
+    r.read_exact(&mut sum).map_err(io)?;
+    let stored = u64::from_le_bytes(sum);
+    let computed = hash.finish();
+    if stored != computed {
+        return Err(TableFileError::Checksum { stored, computed });
+    }
+    Ok(Body {
+        joints,
+        data,
+        slope_bytes,
+    })
+}
+
+/// The `cell_bytes` bytes of cells as `f32`s, read and hashed `chunk` bytes
+/// at a time (the file image is never held whole).
+fn read_cells(
+    r: &mut impl Read,
+    cell_bytes: usize,
+    chunk: usize,
+    hash: &mut Fnv1a64,
+    io: &impl Fn(std::io::Error) -> TableFileError,
+) -> Result<Vec<f32>, TableFileError> {
+    let mut data: Vec<f32> = Vec::with_capacity(cell_bytes / 4);
+    let mut buf = vec![0u8; chunk.min(cell_bytes)];
+    let mut left = cell_bytes;
+    while left > 0 {
+        let part = &mut buf[..chunk.min(left)];
+        r.read_exact(part).map_err(io)?;
+        hash.update(part);
+        data.extend(
+            part.chunks_exact(4)
+                .map(|c| f32::from_le_bytes(c.try_into().expect("4 bytes"))),
+        );
+        left -= part.len();
+    }
+    Ok(data)
+}
+
+/// The table was made for `model`: its robot-file hash and dynamics
+/// fingerprint are the model's.
+fn check_binding(header: &Header, model: &RobotModel) -> Result<(), TableFileError> {
+    let b = &header.bytes;
+    let robot_hash = u64_at(b, 16);
+    if robot_hash != model.source_hash {
+        return Err(TableFileError::RobotHashMismatch {
+            table: robot_hash,
+            robot: model.source_hash,
+        });
+    }
+    let params_hash = u64_at(b, 24);
+    let ours = dynamics_fingerprint(model);
+    if params_hash != ours {
+        return Err(TableFileError::ParameterMismatch {
+            table: params_hash,
+            robot: ours,
+        });
+    }
+    Ok(())
+}
+
+/// The table of a checked header and body, once its content is consistent
+/// with `model`: joints and intervals per cell, the grid (valid for the model,
+/// its cell count, the joint limits bit for bit, finite evaluation points),
+/// the slope bounds (finite, ≥ 0) and every interval ordered.
+fn table_of(model: &RobotModel, header: &Header, body: Body) -> Result<CellTable, TableFileError> {
+    let n = header.joints;
+    if n != model.dof() {
+        return Err(invalid(format!(
+            "{n} joints, the robot has {}",
+            model.dof()
+        )));
+    }
+    let layout = Layout::new(n);
+    if header.entries != layout.entries {
+        return Err(invalid(format!(
+            "{} intervals per cell, expected {}",
+            header.entries, layout.entries
+        )));
+    }
+    let (spec, grid) = grid_of(model, header.cells, &body.joints)?;
+    let slopes: Vec<f64> = body
+        .slope_bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
+        .collect();
+    if let Some(x) = slopes.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+        return Err(invalid(format!("a slope bound is {x}")));
+    }
+    for (e, pair) in body.data.chunks_exact(2).enumerate() {
+        let (lo, hi) = (pair[0], pair[1]);
+        if lo.is_nan() || hi.is_nan() || lo > hi || lo == f32::INFINITY || hi == f32::NEG_INFINITY {
+            return Err(invalid(format!(
+                "interval {e} (cell {}) is [{lo}, {hi}]",
+                e / layout.entries
+            )));
+        }
+    }
+    let mut table = CellTable::from_parts(model, spec, grid, body.data, slopes);
+    let b = &header.bytes;
+    table.robot_hash = u64_at(b, 16);
+    table.params_hash = u64_at(b, 24);
+    Ok(table)
+}
+
+/// The grid of the per-joint records `joints` for `model`: the spec valid
+/// for the model with `cells` cells, the limits the model's (bit for bit),
+/// the evaluation points of the joints not gridded finite.
+fn grid_of(
+    model: &RobotModel,
+    cells: u64,
+    joints: &[u8],
+) -> Result<(GridSpec, Grid), TableFileError> {
+    let n = model.dof();
+    let mut counts = Vec::with_capacity(n);
+    let mut limits = Vec::with_capacity(n);
+    let mut points = Vec::with_capacity(n);
+    for j in 0..n {
+        let o = PER_JOINT * j;
+        counts.push(u32_at(joints, o));
+        limits.push((f64_at(joints, o + 8), f64_at(joints, o + 16)));
+        points.push(f64_at(joints, o + 24));
+    }
+    let spec = GridSpec::new(counts).map_err(|e| invalid(e.to_string()))?;
+    spec.validate(n, &JointDependence::analyse(model))
+        .map_err(|e| invalid(e.to_string()))?;
+    if spec.total_cells() as u64 != cells {
+        return Err(invalid(format!(
+            "{cells} cells, the grid {spec} has {}",
+            spec.total_cells()
+        )));
+    }
+    for (j, (&(lo, hi), l)) in limits.iter().zip(&model.links).enumerate() {
+        if lo.to_bits() != l.limits.q_min.to_bits() || hi.to_bits() != l.limits.q_max.to_bits() {
+            return Err(invalid(format!(
+                "limits of q{} differ from the robot's",
+                j + 1
+            )));
+        }
+    }
+    let mut grid = Grid::new(&spec, model).map_err(|e| invalid(e.to_string()))?;
+    for (axis, &p) in grid.axes.iter_mut().zip(&points) {
+        if let Axis::Point(v) = axis {
+            if !p.is_finite() {
+                return Err(invalid(format!("evaluation point {p} is not finite")));
+            }
+            *v = p;
+        }
+    }
+    Ok((spec, grid))
 }
 
 #[cfg(test)]
