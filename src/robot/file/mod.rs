@@ -12,7 +12,8 @@
 //! * `link` — one `[[link]]` checked into a link (DH, inertia, motor,
 //!   limits, capsules; [`MAX_CAPSULES`]);
 //! * `controller` — `[controller]` and the state uncertainties;
-//! * `error` — [`RobotFileError`].
+//! * `error` — [`RobotFileError`];
+//! * `tests` — the order of the checks and their messages, word for word.
 
 mod check;
 mod controller;
@@ -24,3 +25,6 @@ mod schema;
 pub use error::RobotFileError;
 pub use link::MAX_CAPSULES;
 pub use load::{MAX_DOF, PUMA560_TOML};
+
+#[cfg(test)]
+mod tests;
