@@ -31,7 +31,8 @@ impl InputTable {
     /// plus its value along the chord error (sublinearity), plus the current
     /// hold's part.
     ///
-    /// A float sum with one widening (as [`SupportForm::box_support`]): the
+    /// A float sum with one widening (as
+    /// [`SupportForm::box_support`](super::forms::SupportForm::box_support)): the
     /// tabulated supports' upper ends, clamped at 0 (an upper bound stays one,
     /// the weights being `≥ 0`), times the phase bounds; the one difference,
     /// the holds before the split, rounded up on its own. At most 6 roundings

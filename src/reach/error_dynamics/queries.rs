@@ -12,7 +12,7 @@ use super::{DIRECTIONS, ERR_DIM, ErrorInterval, InitialError, InputPhases, Joint
 use crate::interval::{Interval, round_down, round_up};
 
 impl JointErrorReach {
-    /// Homogeneous bounds over the whole block `b` of [`HOM_BLOCK`]
+    /// Homogeneous bounds over the whole block `b` of [`HOM_BLOCK`](super::HOM_BLOCK)
     /// intervals (`b·HOM_BLOCK ..`, the last block possibly shorter): one
     /// pair of box supports per direction instead of two per interval. They
     /// hold the hull of [`JointErrorReach::homogeneous`] over the block's
@@ -32,7 +32,7 @@ impl JointErrorReach {
         }
     }
 
-    /// Number of blocks of [`HOM_BLOCK`] intervals.
+    /// Number of blocks of [`HOM_BLOCK`](super::HOM_BLOCK) intervals.
     pub fn blocks(&self) -> usize {
         self.blocks.len()
     }

@@ -19,7 +19,7 @@ const SPLITS_SECOND: usize = 3;
 /// The second derivatives computed so far, by model, margin and gridded
 /// joints: a pure function of immutable inputs (≈ 0.5 s for the PUMA 560 on
 /// two cores), so a service can compute it while it loads its cell table
-/// ([`SampledControl::prepare`]) and every verifier for an equal model shares
+/// ([`SampledControl::prepare`](super::SampledControl::prepare)) and every verifier for an equal model shares
 /// it. A few entries at most.
 type SecondDerivatives = (Vec<f64>, Vec<f64>);
 
