@@ -1,14 +1,40 @@
 //! The verifier (paper Def. 3, Secs. V–VI): which candidates are provably safe.
 //!
+//! The contract and the settings:
 //! * `wire` — the request and response of the wire contract (serde);
 //! * `validate` — every field checked, errors name their path;
 //! * `config` — time step, horizon, braking grid, defaults;
-//! * `disturbance` — a table-free sound bound of `W = H⁻¹ τ_ME`;
-//! * `verifier` — [`Verifier`]: reachable sets along committed + candidate +
-//!   stop, the braking search of Fig. 4, and the checks of Def. 3.
+//! * `disturbance` — a table-free sound bound of `W = H⁻¹ τ_ME`.
+//!
+//! The flow (`docs/design.md` §4), one room per step:
+//! * `verifier` — [`Verifier`]: built once, shared by every request; its
+//!   errors and [`Verifier::verify_until`];
+//! * `request` — the per-request context: the initial error boxes and the
+//!   cache of homogeneous error bounds the candidates share;
+//! * `candidate` — one candidate's check (its context, the desired
+//!   trajectory under check, the prefix) and its verdict;
+//! * `joins` — a phase's joins (pulses, uniform slack) and motion bounds;
+//! * `intervals` — the time grid: intervals and spans;
+//! * `error_bounds` — the error bounds of a span (homogeneous, input,
+//!   slack, pulses);
+//! * `span` — one span's check: true state, limits, link sets, clearance,
+//!   stationarity, the output sets;
+//! * `torque` — the inputs the drive holds and the torque limit;
+//! * `run` — a run over intervals and the search for a first failure;
+//! * `stop` — stop planning, the longest stop and the braking search of
+//!   Fig. 4.
 
+mod candidate;
 mod config;
 mod disturbance;
+mod error_bounds;
+mod intervals;
+mod joins;
+mod request;
+mod run;
+mod span;
+mod stop;
+mod torque;
 mod validate;
 mod verifier;
 mod wire;
