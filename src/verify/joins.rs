@@ -136,3 +136,6 @@ pub(super) fn motion_bounds(timeline: &Timeline, from: usize, n: usize) -> Motio
     }
     m
 }
+
+#[cfg(test)]
+mod tests;

@@ -202,3 +202,6 @@ fn initial_errors(v: &Validated, n: usize) -> Vec<InitialError> {
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests;

@@ -114,3 +114,53 @@ fn span_check_errors_propagate() {
     });
     assert_eq!(r, Err("deadline"));
 }
+
+/// A later run folds in: its violation only when there is none yet, its
+/// stationary time, the least clearance, the hull of the torques, its sets.
+#[test]
+fn merging_keeps_the_first_violation_and_folds_the_rest() {
+    let torque = |lo: f64, hi: f64| vec![crate::interval::Interval::new(lo, hi).unwrap()];
+    let mut head = Run::new();
+    head.add_clearance(0.5);
+    head.add_torque(torque(-1.0, 1.0));
+    let mut tail = Run::failed(Reason::Collision, 0.2);
+    tail.stationary_time = Some(1.0);
+    tail.add_clearance(0.1);
+    tail.add_torque(torque(-2.0, 0.5));
+    head.merge(tail);
+    assert_eq!(head.violation, Some((Reason::Collision, 0.2)));
+    assert_eq!(head.stationary_time, Some(1.0));
+    assert_eq!(head.clearance, 0.1);
+    assert_eq!(head.torque, Some(torque(-2.0, 1.0)));
+    // the first violation stays
+    head.merge(Run::failed(Reason::TorqueLimit, 0.4));
+    assert_eq!(head.violation, Some((Reason::Collision, 0.2)));
+    assert_eq!(head.stationary_time, None);
+}
+
+/// A failure expected of a single interval is not taken on trust: the
+/// interval is checked (no violation rests on a coarse check).
+#[test]
+fn a_known_failure_of_one_interval_is_checked() {
+    let mut checked = Vec::new();
+    let found = first_failure::<()>(5, 1, Some(Reason::Collision), &mut |k, n| {
+        checked.push((k, n));
+        Ok(None)
+    })
+    .unwrap();
+    assert_eq!(found, None);
+    assert_eq!(checked, vec![(5, 1)]);
+}
+
+/// Probes keep their spans only without sets; the full check wants torques.
+#[test]
+fn which_checks_each_run_wants() {
+    use super::Want;
+    let flags = |w: Want| (w.torque, w.sets, w.keep);
+    for sets in [false, true] {
+        assert_eq!(flags(Want::all(sets)), (true, sets, false));
+        assert_eq!(flags(Want::probe(sets)), (false, false, !sets));
+    }
+    assert_eq!(flags(Want::KEEP), (false, false, true));
+    assert_eq!(flags(Want::QUICK), (false, false, false));
+}

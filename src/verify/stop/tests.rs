@@ -75,3 +75,57 @@ fn errors_propagate() {
     let r = search_braking(&[0.1, 0.2, 0.3], 0.0, 0.2, |_| Err("stop"));
     assert_eq!(r, Err("stop"));
 }
+
+/// A failure time that says nothing: the search bisects, gallops upwards
+/// after a success (+1, +2, +4) and bisects below the failure above.
+#[test]
+fn the_probe_order_bisects_then_gallops() {
+    let times: Vec<f64> = (0..25).map(|i| 0.02 * (i + 1) as f64).collect();
+    let mut probed = Vec::new();
+    let r = search_braking::<()>(&times, 0.1, f64::INFINITY, |i| {
+        probed.push(i);
+        Ok(if i <= 20 { None } else { Some(f64::INFINITY) })
+    })
+    .unwrap();
+    assert_eq!(r, Some(20));
+    assert_eq!(probed, vec![12, 13, 15, 19, 23, 21, 20]);
+}
+
+/// Whatever stops are safe (monotone or not), the answer is a probed time
+/// whose probe passed, never the longest (the caller's), and everything
+/// above it that was probed failed.
+#[test]
+fn the_answer_is_a_probed_safe_time() {
+    let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for _ in 0..500 {
+        let n = 1 + (next() % 30) as usize;
+        let times: Vec<f64> = (0..n).map(|i| 0.02 * (i + 1) as f64).collect();
+        let safe: Vec<bool> = (0..n).map(|_| next() % 3 != 0).collect();
+        let t_fail = [0.15, 0.4, f64::INFINITY][(next() % 3) as usize];
+        let mut probed = Vec::new();
+        let r = search_braking::<()>(&times, 0.1, t_fail, |i| {
+            probed.push(i);
+            Ok((!safe[i]).then_some(t_fail))
+        })
+        .unwrap();
+        assert!(!probed.contains(&(n - 1)), "{safe:?}: {probed:?}");
+        if let Some(i) = r {
+            assert!(
+                probed.contains(&i) && safe[i],
+                "{safe:?}: {probed:?} -> {i}"
+            );
+            assert!(
+                probed.iter().all(|&p| p <= i || !safe[p]),
+                "{safe:?}: {probed:?}"
+            );
+        } else {
+            assert!(probed.iter().all(|&p| !safe[p]), "{safe:?}: {probed:?}");
+        }
+    }
+}
