@@ -1,10 +1,11 @@
 //! Validation of a verify request against the robot and the settings: every
-//! field is checked and an error names its path (`candidates[1].trajectory.pieces[3].coeffs`).
+//! field is checked and an error names its path (`candidates[1].trajectory.pieces[3].coeffs`);
+//! the rules of `docs/contract.md`, step 1 of `docs/design.md` §4.
 
-use super::config::VerifierConfig;
-use super::wire::VerifyRequest;
+use super::config::{FloorConfig, VerifierConfig};
+use super::wire::{Human, VerifyRequest};
 use crate::human::{LightCurtain, LightCurtains};
-use crate::robot::{ControlLaw, RobotModel};
+use crate::robot::{ControlLaw, RobotModel, StateUncertainty};
 use crate::trajectory::{ContinuityTolerance, Trajectory, TrajectoryError};
 
 /// A request that does not satisfy the contract.
@@ -116,7 +117,9 @@ fn trajectory(
         .map_err(|e| ValidationError::from_trajectory(field, e))
 }
 
-/// Checks `req` for `model` and `cfg`.
+/// Checks `req` for `model` and `cfg`, in the order of its fields: the
+/// state, its uncertainty, the committed trajectory, the candidates, the
+/// human (the first offending field is the error).
 pub(crate) fn validate(
     req: &VerifyRequest,
     model: &RobotModel,
@@ -125,7 +128,32 @@ pub(crate) fn validate(
     let n = model.dof();
     joint_vector("state.q", &req.state.q, n, false)?;
     joint_vector("state.qd", &req.state.qd, n, false)?;
-    let integral = match (&req.state.integral, model.controller.law) {
+    let integral = integral(req.state.integral.as_ref(), model.controller.law, n)?;
+    let (uq, uqd) = uncertainty(req.state_uncertainty.as_ref(), &model.state_uncertainty, n)?;
+    let t_committed = committed(&req.committed, n, cfg)?;
+    let candidates = candidates(req, n, cfg, t_committed)?;
+    let human = human(&req.human, &cfg.floors)?;
+    Ok(Validated {
+        q: req.state.q.clone(),
+        qd: req.state.qd.clone(),
+        integral,
+        uq,
+        uqd,
+        committed: req.committed.clone(),
+        candidates,
+        human,
+        include_sets: req.options.include_sets,
+    })
+}
+
+/// The controller's integrated error of the state (`n` joints): required
+/// for PID, omitted or zero for PD (then zero).
+fn integral(
+    given: Option<&Vec<f64>>,
+    law: ControlLaw,
+    n: usize,
+) -> Result<Vec<f64>, ValidationError> {
+    Ok(match (given, law) {
         (Some(v), ControlLaw::Pid) => {
             joint_vector("state.integral", v, n, false)?;
             v.clone()
@@ -147,32 +175,43 @@ pub(crate) fn validate(
             vec![0.0; n]
         }
         (None, ControlLaw::Pd) => vec![0.0; n],
+    })
+}
+
+/// The state's uncertainty `(u_q, u_q̇)` (`n` joints): the request's, at least
+/// the robot file's `floor` per joint, or the floor itself when absent.
+fn uncertainty(
+    given: Option<&StateUncertainty>,
+    floor: &StateUncertainty,
+    n: usize,
+) -> Result<(Vec<f64>, Vec<f64>), ValidationError> {
+    let Some(u) = given else {
+        return Ok((floor.q.clone(), floor.qd.clone()));
     };
-    let floor = &model.state_uncertainty;
-    let (uq, uqd) = match &req.state_uncertainty {
-        Some(u) => {
-            joint_vector("state_uncertainty.q", &u.q, n, true)?;
-            joint_vector("state_uncertainty.qd", &u.qd, n, true)?;
-            for (name, given, least, unit) in [
-                ("q", &u.q, &floor.q, "rad"),
-                ("qd", &u.qd, &floor.qd, "rad/s"),
-            ] {
-                if let Some(j) = (0..n).find(|&j| given[j] < least[j]) {
-                    return Err(ValidationError::new(
-                        format!("state_uncertainty.{name}[{j}]"),
-                        format!(
-                            "must be at least the robot file's state_uncertainty.{name}[{j}] = {} {unit}, got {}",
-                            least[j], given[j]
-                        ),
-                    ));
-                }
-            }
-            (u.q.clone(), u.qd.clone())
+    joint_vector("state_uncertainty.q", &u.q, n, true)?;
+    joint_vector("state_uncertainty.qd", &u.qd, n, true)?;
+    for (name, given, least, unit) in [
+        ("q", &u.q, &floor.q, "rad"),
+        ("qd", &u.qd, &floor.qd, "rad/s"),
+    ] {
+        if let Some(j) = (0..n).find(|&j| given[j] < least[j]) {
+            return Err(ValidationError::new(
+                format!("state_uncertainty.{name}[{j}]"),
+                format!(
+                    "must be at least the robot file's state_uncertainty.{name}[{j}] = {} {unit}, got {}",
+                    least[j], given[j]
+                ),
+            ));
         }
-        None => (floor.q.clone(), floor.qd.clone()),
-    };
-    trajectory("committed", &req.committed, n, cfg)?;
-    let t_committed = req.committed.total_duration();
+    }
+    Ok((u.q.clone(), u.qd.clone()))
+}
+
+/// The committed trajectory checked (`n` joints): its duration, s, within the
+/// horizon.
+fn committed(t: &Trajectory, n: usize, cfg: &VerifierConfig) -> Result<f64, ValidationError> {
+    trajectory("committed", t, n, cfg)?;
+    let t_committed = t.total_duration();
     if t_committed > cfg.max_horizon {
         return Err(ValidationError::new(
             "committed",
@@ -182,6 +221,17 @@ pub(crate) fn validate(
             ),
         ));
     }
+    Ok(t_committed)
+}
+
+/// The candidates of `req` (`n` joints; the committed trajectory lasts
+/// `t_committed`, s): at least one, at most `max_candidates`, each checked.
+fn candidates(
+    req: &VerifyRequest,
+    n: usize,
+    cfg: &VerifierConfig,
+    t_committed: f64,
+) -> Result<Vec<(String, CandidatePlan)>, ValidationError> {
     if req.candidates.is_empty() {
         return Err(ValidationError::new("candidates", "must not be empty"));
     }
@@ -195,7 +245,6 @@ pub(crate) fn validate(
             ),
         ));
     }
-    let tol = joins(cfg);
     let mut candidates = Vec::with_capacity(req.candidates.len());
     for (i, c) in req.candidates.iter().enumerate() {
         let field = format!("candidates[{i}]");
@@ -221,28 +270,54 @@ pub(crate) fn validate(
             (None, true) => CandidatePlan::Stop,
             (Some(t), false) => {
                 let tf = format!("{field}.trajectory");
-                trajectory(&tf, t, n, cfg)?;
-                req.committed
-                    .check_continuity(t, &tol)
-                    .map_err(|e| ValidationError::from_trajectory(&tf, e))?;
-                let total = t_committed + t.total_duration();
-                if total > cfg.max_horizon {
-                    return Err(ValidationError::new(
-                        tf,
-                        format!(
-                            "committed and candidate last {total} s, longer than the horizon {} s",
-                            cfg.max_horizon
-                        ),
-                    ));
-                }
+                candidate_move(&tf, t, &req.committed, n, cfg, t_committed)?;
                 CandidatePlan::Move(t.clone())
             }
         };
         candidates.push((c.name.clone(), plan));
     }
-    let floors = &cfg.floors;
-    let at_least = |field: &str, given: Option<f64>, least: f64, key: &str, unit: &str| match given
-    {
+    Ok(candidates)
+}
+
+/// A candidate's trajectory `t` (field `tf`, `n` joints) checked: its own
+/// shape, its continuity with `committed` (which lasts `t_committed`, s),
+/// and both together within the horizon.
+fn candidate_move(
+    tf: &str,
+    t: &Trajectory,
+    committed: &Trajectory,
+    n: usize,
+    cfg: &VerifierConfig,
+    t_committed: f64,
+) -> Result<(), ValidationError> {
+    trajectory(tf, t, n, cfg)?;
+    committed
+        .check_continuity(t, &joins(cfg))
+        .map_err(|e| ValidationError::from_trajectory(tf, e))?;
+    let total = t_committed + t.total_duration();
+    if total > cfg.max_horizon {
+        return Err(ValidationError::new(
+            tf,
+            format!(
+                "committed and candidate last {total} s, longer than the horizon {} s",
+                cfg.max_horizon
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A human-model value `given` (field `field`) against the service's floor
+/// `least` (`verifier.floors.<key>`, in `unit`): at least the floor, which
+/// it defaults to.
+fn at_least(
+    field: &str,
+    given: Option<f64>,
+    least: f64,
+    key: &str,
+    unit: &str,
+) -> Result<f64, ValidationError> {
+    match given {
         None => Ok(least),
         Some(x) if x.is_finite() && x >= least => Ok(x),
         Some(x) if !x.is_finite() => Err(ValidationError::new(
@@ -255,10 +330,14 @@ pub(crate) fn validate(
                 "must be at least the service's floor verifier.floors.{key} = {least} {unit}, got {x}"
             ),
         )),
-    };
+    }
+}
+
+/// The human behind the request's light curtains, with its speed and
+/// response time at least the service's `floors`, checked.
+fn human(req: &Human, floors: &FloorConfig) -> Result<LightCurtains, ValidationError> {
     let human = LightCurtains {
         curtains: req
-            .human
             .light_curtains
             .iter()
             .map(|c| LightCurtain {
@@ -267,10 +346,10 @@ pub(crate) fn validate(
                 since_interrupted: c.since_interrupted.unwrap_or(0.0),
             })
             .collect(),
-        v_max: at_least("human.v_max", req.human.v_max, floors.v_max, "v_max", "m/s")?,
+        v_max: at_least("human.v_max", req.v_max, floors.v_max, "v_max", "m/s")?,
         response_time: at_least(
             "human.response_time",
-            req.human.response_time,
+            req.response_time,
             floors.response_time,
             "response_time",
             "s",
@@ -279,15 +358,5 @@ pub(crate) fn validate(
     human
         .validate()
         .map_err(|e| ValidationError::new(format!("human.{}", e.field), e.message))?;
-    Ok(Validated {
-        q: req.state.q.clone(),
-        qd: req.state.qd.clone(),
-        integral,
-        uq,
-        uqd,
-        committed: req.committed.clone(),
-        candidates,
-        human,
-        include_sets: req.options.include_sets,
-    })
+    Ok(human)
 }
