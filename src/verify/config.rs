@@ -1,4 +1,6 @@
-//! Settings of the verifier (from the service configuration).
+//! Settings of the verifier (from the service configuration, the `[verifier]`
+//! table of `config/reachguard.toml`) and their checks: the time grid of
+//! `docs/maths.md` §2, the braking grid of §7, the human model's floors of §5.
 
 use serde::{Deserialize, Serialize};
 
@@ -117,14 +119,17 @@ impl VerifierConfig {
     }
 
     /// Checks every setting (the one validation the configuration loader, the
-    /// CLI and the verifier all call); errors name the key.
+    /// CLI and the verifier all call); errors name the key. In the order of
+    /// the keys: the time grid, the sizes, the floors, the braking grid.
     pub fn check(&self) -> Result<(), ConfigError> {
-        let bad = |field: &str, message: String| {
-            Err(ConfigError {
-                field: field.to_string(),
-                message,
-            })
-        };
+        self.check_time_grid()?;
+        self.check_sizes()?;
+        self.floors.check()?;
+        self.braking.check(self.max_horizon)
+    }
+
+    /// The time step, the horizon and the number of intervals between them.
+    fn check_time_grid(&self) -> Result<(), ConfigError> {
         let c = self;
         if !(c.time_step.is_finite() && c.time_step > 0.0 && c.time_step <= 0.1) {
             return bad(
@@ -145,6 +150,13 @@ impl VerifierConfig {
                 format!("max_horizon / time_step must be at most 100000 intervals, got {steps}"),
             );
         }
+        Ok(())
+    }
+
+    /// The stationary speed, the request's sizes, the window and the
+    /// continuity tolerance.
+    fn check_sizes(&self) -> Result<(), ConfigError> {
+        let c = self;
         if !(c.stationary_speed.is_finite() && c.stationary_speed > 0.0) {
             return bad(
                 "stationary_speed",
@@ -172,29 +184,41 @@ impl VerifierConfig {
                 format!("must be in [0, 1e-3], got {}", c.continuity_tolerance),
             );
         }
-        if !(c.floors.v_max.is_finite()
-            && c.floors.v_max >= MIN_V_MAX_FLOOR
-            && c.floors.v_max <= 20.0)
-        {
+        Ok(())
+    }
+}
+
+impl FloorConfig {
+    /// The human model's floors (keys `floors.*`).
+    fn check(&self) -> Result<(), ConfigError> {
+        if !(self.v_max.is_finite() && self.v_max >= MIN_V_MAX_FLOOR && self.v_max <= 20.0) {
             return bad(
                 "floors.v_max",
                 format!(
                     "must be in [{MIN_V_MAX_FLOOR}, 20] m/s (ISO 13855: 1.6 walking, 2.0 reaching), got {}",
-                    c.floors.v_max
+                    self.v_max
                 ),
             );
         }
-        if !(c.floors.response_time.is_finite()
-            && c.floors.response_time > 0.0
-            && c.floors.response_time <= 1.0)
+        if !(self.response_time.is_finite()
+            && self.response_time > 0.0
+            && self.response_time <= 1.0)
         {
             return bad(
                 "floors.response_time",
-                format!("must be in (0, 1] s, got {}", c.floors.response_time),
+                format!("must be in (0, 1] s, got {}", self.response_time),
             );
         }
-        let b = &c.braking;
-        if !(b.t_max.is_finite() && b.t_max > 0.0 && b.t_max < c.max_horizon) {
+        Ok(())
+    }
+}
+
+impl BrakingConfig {
+    /// The braking-time grid (keys `braking.*`) below the horizon
+    /// `max_horizon`, s.
+    fn check(&self, max_horizon: f64) -> Result<(), ConfigError> {
+        let b = self;
+        if !(b.t_max.is_finite() && b.t_max > 0.0 && b.t_max < max_horizon) {
             return bad(
                 "braking.t_max",
                 format!("must be in (0, max_horizon) s, got {}", b.t_max),
@@ -215,13 +239,20 @@ impl VerifierConfig {
                 format!("must be positive, s, got {}", b.step),
             );
         }
-        crate::trajectory::BrakingGrid::new(c.braking.t_min, c.braking.t_max, c.braking.step)
-            .map_err(|e| ConfigError {
-                field: format!("braking.{}", e.field()),
-                message: e.message(),
-            })?;
+        crate::trajectory::BrakingGrid::new(b.t_min, b.t_max, b.step).map_err(|e| ConfigError {
+            field: format!("braking.{}", e.field()),
+            message: e.message(),
+        })?;
         Ok(())
     }
+}
+
+/// The error for setting `field`: `message` says what is wrong.
+fn bad(field: &str, message: String) -> Result<(), ConfigError> {
+    Err(ConfigError {
+        field: field.to_string(),
+        message,
+    })
 }
 
 impl Default for VerifierConfig {
