@@ -39,7 +39,6 @@ mod validate;
 mod verifier;
 mod wire;
 
-pub use crate::cells::TorqueEngine;
 pub use config::{BrakingConfig, ConfigError, FloorConfig, MIN_V_MAX_FLOOR, VerifierConfig};
 pub use disturbance::{DynamicsBounds, rotor_disturbance_bound};
 pub use validate::ValidationError;
