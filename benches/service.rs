@@ -9,9 +9,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use reachguard::config::ServiceConfig;
 use reachguard::robot::RobotModel;
 use reachguard::service::Server;
+use reachguard::service::config::ServiceConfig;
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 

@@ -15,15 +15,14 @@
 //! * [`human`] — reachable sets of the human (light curtains);
 //! * [`verify`] — the verifier: Def. 3 for every candidate with its stop.
 //!
-//! The service around it: [`service`] (gRPC and REST adapters) and
-//! [`config`] (the service configuration); [`list`] parses the lists of
+//! The service around it: [`service`] (gRPC and REST adapters, and
+//! [`service::config`], the service configuration); [`list`] parses the lists of
 //! numbers that the command line and query strings give. [`sim`] is the
 //! simulated cell (true plant, drive, disturbance) the tests and the
 //! simulator client drive the verifier with.
 #![warn(missing_docs)]
 
 pub mod cells;
-pub mod config;
 pub mod human;
 pub mod interval;
 pub mod list;

@@ -5,9 +5,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use reachguard::cells::{CellTable, OpenTableError, TableEvent, TableSpec, load_or_build};
-use reachguard::config::EngineKind;
 use reachguard::list::parse_finite_list;
 use reachguard::robot::{DynamicsReport, RobotModel};
+use reachguard::service::config::EngineKind;
 
 /// reachguard — formal online safety verification for robot arms under
 /// computed-torque control (Pereira & Althoff, ICRA 2015).
@@ -253,7 +253,7 @@ fn serve(
     shorthands: [(&str, Option<&String>); 3],
     print_config: bool,
 ) -> Result<String, String> {
-    use reachguard::config::{LogFormat, ServiceConfig, parse_override};
+    use reachguard::service::config::{LogFormat, ServiceConfig, parse_override};
     let mut overrides = Vec::new();
     for (key, v) in shorthands {
         if let Some(v) = v {

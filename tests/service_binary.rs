@@ -643,7 +643,7 @@ async fn print_config_prints_the_effective_configuration_as_toml() {
     assert_eq!(parsed["server"]["deadline_ms"].as_integer(), Some(7));
     assert_eq!(parsed["server"]["concurrency_limit"].as_integer(), Some(3));
     assert_eq!(parsed["server"]["listen"].as_str(), Some("127.0.0.1:1"));
-    let back = reachguard::config::ServiceConfig::from_toml_str(
+    let back = reachguard::service::config::ServiceConfig::from_toml_str(
         &out,
         "<print-config>",
         Vec::<(String, String)>::new(),

@@ -4,7 +4,7 @@
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
 
-use reachguard::config::{
+use reachguard::service::config::{
     ConfigError, ENV_ALLOWED, EngineKind, LogFormat, ServiceConfig, env_name, parse_override,
 };
 

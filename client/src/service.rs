@@ -5,8 +5,8 @@
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use reachguard::config::{ServiceConfig, parse_override};
 use reachguard::service::Server;
+use reachguard::service::config::{ServiceConfig, parse_override};
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 use tokio::net::TcpListener;

@@ -2,6 +2,8 @@
 //! validation at the edge, limits, metrics, TLS. The numeric core knows
 //! nothing of this module; everything here converts, checks and schedules.
 //!
+//! * [`config`] — the service configuration ([`config::ServiceConfig`]: defaults,
+//!   file, environment, overrides);
 //! * `server` — [`Server`]: start-up (table load or build, readiness),
 //!   one port or two, TLS, graceful shutdown;
 //! * `grpc` / `rest` — the transports; `convert` — proto ⇄ wire types;
@@ -10,6 +12,7 @@
 //! * `metrics`, `openapi`, `robot_info`, `state`, `tls`.
 
 mod compute;
+pub mod config;
 pub mod convert;
 mod error;
 mod grpc;

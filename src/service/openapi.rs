@@ -26,7 +26,7 @@
 use serde_json::{Value, json};
 use utoipa::OpenApi;
 
-use crate::config::ServiceConfig;
+use super::config::ServiceConfig;
 use crate::robot::RobotModel;
 
 /// The document's fixed part: metadata and the schema-only components.

@@ -96,7 +96,7 @@ pub struct TableSummary {
     pub memory_bytes: usize,
     /// The torque engine (`table.engine`: `table`, `direct` or
     /// `intersection`).
-    #[schema(value_type = crate::config::EngineKind)]
+    #[schema(value_type = crate::service::config::EngineKind)]
     pub engine: String,
     /// Where the table came from.
     pub source: TableSource,

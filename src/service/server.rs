@@ -23,13 +23,13 @@ use tonic::transport::server::TcpIncoming;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
+use super::config::ServiceConfig;
 use super::grpc::GrpcVerifier;
 use super::proto::v1::verifier_server::VerifierServer;
 use super::robot_info::TableSource;
 use super::state::{AppState, load_or_build_table, summary};
 use super::{metrics, rest, tls};
 use crate::cells::CellTable;
-use crate::config::ServiceConfig;
 use crate::robot::RobotModel;
 
 /// Longest wait for in-flight requests and streams at shutdown.

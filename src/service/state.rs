@@ -10,9 +10,9 @@ use std::time::Instant;
 
 use tokio::sync::Semaphore;
 
+use super::config::ServiceConfig;
 use super::robot_info::{RobotInfo, TableSource, TableSummary};
 use crate::cells::{CellTable, OpenTableError, TableEvent, TableSpec, load_or_build};
-use crate::config::ServiceConfig;
 use crate::robot::RobotModel;
 use crate::verify::DynamicsBounds;
 use crate::verify::Verifier;

@@ -5,7 +5,7 @@
 
 use tonic::transport::{Certificate, Identity, ServerTlsConfig};
 
-use crate::config::TlsConfig;
+use super::config::TlsConfig;
 
 /// Reads a PEM file named by config key `key`.
 fn read_pem(key: &str, path: &std::path::Path) -> Result<Vec<u8>, String> {

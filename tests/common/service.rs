@@ -5,7 +5,7 @@
 use std::net::SocketAddr;
 use std::time::Duration;
 
-use reachguard::config::ServiceConfig;
+use reachguard::service::config::ServiceConfig;
 use reachguard::service::{ServeError, Server};
 use tokio::net::TcpListener;
 use tokio::sync::oneshot;
@@ -53,7 +53,7 @@ impl Drop for TestServer {
 pub fn config(overrides: &[&str]) -> ServiceConfig {
     let o: Vec<(String, String)> = overrides
         .iter()
-        .map(|s| reachguard::config::parse_override(s).unwrap())
+        .map(|s| reachguard::service::config::parse_override(s).unwrap())
         .collect();
     ServiceConfig::load(None, Vec::<(String, String)>::new(), &o).expect("a valid test config")
 }
