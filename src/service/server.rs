@@ -10,16 +10,24 @@
 //! key named. Shutdown (the `shutdown` future: SIGTERM or Ctrl-C in the
 //! binary) stops accepting, lets in-flight requests finish, ends open
 //! streams after their current response, and waits at most
-//! [`SHUTDOWN_GRACE`].
+//! [`SHUTDOWN_GRACE`] (`docs/design.md` §5: transports, readiness,
+//! operations).
+//!
+//! Every task the service starts is owned by a `tokio::task::JoinSet`: the
+//! servers (one per listener) in `Servers`, the metrics upkeep and the
+//! table loader in `Running`; none outlives [`Server::run`].
 
 use std::future::Future;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tokio::net::TcpListener;
-use tokio::sync::watch;
+use tokio::sync::{mpsc, watch};
+use tokio::task::JoinSet;
 use tonic::service::Routes;
+use tonic::transport::ServerTlsConfig;
 use tonic::transport::server::TcpIncoming;
+use tonic_health::server::HealthReporter;
 use tower_http::request_id::{MakeRequestUuid, PropagateRequestIdLayer, SetRequestIdLayer};
 use tower_http::trace::TraceLayer;
 
@@ -96,85 +104,126 @@ impl Server {
     /// Serves on `listener` (gRPC and REST together, or gRPC only when
     /// `rest_listener` is given, which then serves REST) until `shutdown`
     /// completes.
+    ///
+    /// In steps: the shared state, metrics and health (`Running::start`);
+    /// the table loader (`Running::spawn_loader`); the gRPC routes
+    /// (`Running::grpc_routes`); one server task per listener
+    /// (`Running::bind`); then, on `shutdown` or a table that cannot be
+    /// had, the drain (`Running::drain`). A server that ends by itself is a
+    /// transport failure.
     pub async fn run(
         self,
         listener: TcpListener,
         rest_listener: Option<TcpListener>,
         shutdown: impl Future<Output = ()> + Send + 'static,
     ) -> Result<(), ServeError> {
-        let model = match self.model {
+        let Server {
+            config,
+            model,
+            table,
+        } = self;
+        let model = match model {
             Some(m) => m,
-            None => Arc::new(load_robot(&self.config)?),
+            None => Arc::new(load_robot(&config)?),
         };
-        check_settings_for(&self.config, &model)?;
-        let tls = tls::server_tls(&self.config.tls).map_err(ServeError::Config)?;
+        check_settings_for(&config, &model)?;
+        let tls = tls::server_tls(&config.tls).map_err(ServeError::Config)?;
         let state = Arc::new(
-            AppState::new(self.config, model)
+            AppState::new(config, model)
                 .map_err(|e| ServeError::Config(format!("server.worker_threads: {e}")))?,
         );
+        let (mut running, health_routes) = Running::start(state).await;
+        let mut fatal = running.spawn_loader(table);
+        let grpc_routes = running.grpc_routes(health_routes)?;
+        let mut servers = running.bind(&grpc_routes, listener, rest_listener, tls);
+
+        tokio::pin!(shutdown);
+        let outcome = tokio::select! {
+            _ = &mut shutdown => Ok(()),
+            Some(e) = fatal.recv() => Err(ServeError::Table(e)),
+            r = servers.finished() => {
+                // a server ended by itself: a transport failure
+                running.background.abort_all();
+                r?;
+                return Err(ServeError::Transport("the server stopped".into()));
+            }
+        };
+        running.drain(servers).await?;
+        outcome
+    }
+}
+
+/// A service while it runs: the shared state, the health reporter, the stop
+/// signal that the servers and open streams wait for, and the background
+/// tasks (the metrics upkeep and the table loader; aborted when it stops).
+struct Running {
+    state: Arc<AppState>,
+    health: HealthReporter,
+    /// Turns true at shutdown.
+    stop: watch::Sender<bool>,
+    /// Its first receiver; the servers and streams wait on clones.
+    stopped: watch::Receiver<bool>,
+    background: JoinSet<()>,
+}
+
+impl Running {
+    /// The metrics recorder up (table not ready) and its upkeep running, the
+    /// health "not serving"; also the gRPC routes so far: the health
+    /// service.
+    async fn start(state: Arc<AppState>) -> (Running, Routes) {
         metrics::handle();
         metrics::gauge_table_ready(0.0);
-        let upkeep = tokio::spawn(metrics::upkeep_forever());
+        let mut background = JoinSet::new();
+        background.spawn(metrics::upkeep_forever());
 
         let (health, health_service) = tonic_health::server::health_reporter();
         set_health(&health, false).await;
-        let (stop_tx, stop_rx) = watch::channel(false);
-        let (fatal_tx, mut fatal_rx) = tokio::sync::mpsc::channel::<String>(1);
+        let (stop, stopped) = watch::channel(false);
+        let running = Running {
+            state,
+            health,
+            stop,
+            stopped,
+            background,
+        };
+        (running, Routes::new(health_service))
+    }
 
-        // load or build the table off the async threads, then become ready
-        let loader = {
-            let state = state.clone();
-            let health = health.clone();
-            let table = self.table;
-            tokio::spawn(async move {
-                let st = state.clone();
-                let loaded = tokio::task::spawn_blocking(move || -> Result<(), String> {
-                    let started = Instant::now();
-                    // the verifier's model-only set-up on the compute pool
-                    // while this thread reads the table
-                    let model = st.model.clone();
-                    st.pool
-                        .spawn(move || crate::reach::SampledControl::prepare(&model));
-                    let (table, summary) = match table {
-                        Some(t) => {
-                            t.check_model(&st.model)
-                                .map_err(|e| format!("table: {e}"))?;
-                            let s = summary(&t, TableSource::Provided, 0.0, None);
-                            (t, s)
-                        }
-                        None => {
-                            let cfg = &st.config.table;
-                            let (t, s) = st.pool.install(|| {
-                                let path = (!cfg.path.as_os_str().is_empty())
-                                    .then_some(cfg.path.as_path());
-                                load_or_build_table(&st.model, path, &cfg.grid, &st.progress)
-                            })?;
-                            (Arc::new(t), s)
-                        }
-                    };
-                    metrics::gauge_table_build(started.elapsed().as_secs_f64());
-                    st.set_ready(table, summary)
-                })
+    /// Loads or builds the table off the async threads ([`load_table`]; the
+    /// injected `table` if any), then reports ready. A table that cannot be
+    /// had is logged, kept for `/readyz`, and sent on the returned channel,
+    /// which stops the service.
+    fn spawn_loader(&mut self, table: Option<Arc<CellTable>>) -> mpsc::Receiver<String> {
+        let (fatal_tx, fatal_rx) = mpsc::channel::<String>(1);
+        let state = self.state.clone();
+        let health = self.health.clone();
+        self.background.spawn(async move {
+            let st = state.clone();
+            let loaded = tokio::task::spawn_blocking(move || load_table(&st, table))
                 .await
                 .unwrap_or_else(|e| Err(format!("table: the loader failed: {e}")));
-                match loaded {
-                    Ok(()) => {
-                        set_health(&health, true).await;
-                        tracing::info!("ready");
-                    }
-                    Err(e) => {
-                        tracing::error!(error = %e, "cannot load the cell table; stopping");
-                        if let Ok(mut slot) = state.load_error.lock() {
-                            *slot = Some(e.clone());
-                        }
-                        let _ = fatal_tx.send(e).await;
-                    }
+            match loaded {
+                Ok(()) => {
+                    set_health(&health, true).await;
+                    tracing::info!("ready");
                 }
-            })
-        };
+                Err(e) => {
+                    tracing::error!(error = %e, "cannot load the cell table; stopping");
+                    if let Ok(mut slot) = state.load_error.lock() {
+                        *slot = Some(e.clone());
+                    }
+                    let _ = fatal_tx.send(e).await;
+                }
+            }
+        });
+        fatal_rx
+    }
 
-        let limit = state.config.server.max_request_bytes;
-        let grpc = VerifierServer::new(GrpcVerifier::new(state.clone(), stop_rx.clone()))
+    /// `health` (the routes so far) with the `Verifier` (messages limited to
+    /// `server.max_request_bytes`) and server reflection, v1 and v1alpha.
+    fn grpc_routes(&self, health: Routes) -> Result<Routes, ServeError> {
+        let limit = self.state.config.server.max_request_bytes;
+        let grpc = VerifierServer::new(GrpcVerifier::new(self.state.clone(), self.stopped.clone()))
             .max_decoding_message_size(limit)
             .max_encoding_message_size(64 << 20);
         // reflection v1 and v1alpha: Python's grpcio-reflection, Postman,
@@ -190,77 +239,147 @@ impl Server {
         let reflection_v1alpha = reflection()
             .build_v1alpha()
             .map_err(|e| ServeError::Config(format!("reflection v1alpha: {e}")))?;
-        let grpc_routes = Routes::new(health_service)
+        Ok(health
             .add_service(reflection_v1)
             .add_service(reflection_v1alpha)
-            .add_service(grpc);
+            .add_service(grpc))
+    }
+
+    /// One server task per listener: gRPC and REST merged on `listener`, or
+    /// gRPC there and REST alone on `rest_listener`; unknown paths get the
+    /// JSON 404 on each. Every server stops accepting at the stop signal.
+    fn bind(
+        &self,
+        grpc_routes: &Routes,
+        listener: TcpListener,
+        rest_listener: Option<TcpListener>,
+        tls: Option<ServerTlsConfig>,
+    ) -> Servers {
         let grpc_router = || {
             grpc_routes
                 .clone()
                 .into_axum_router()
                 .layer(axum::middleware::from_fn(super::grpc::record_arrival))
         };
-
-        let signal = || {
-            let mut stop = stop_rx.clone();
-            async move {
-                let _ = stop.wait_for(|s| *s).await;
-            }
-        };
-        let mut servers = Vec::new();
+        let mut servers = Servers::default();
         match rest_listener {
             None => {
                 let app = grpc_router()
-                    .merge(rest::router(state.clone()))
+                    .merge(rest::router(self.state.clone()))
                     .fallback(rest::not_found);
-                servers.push(serve(app, listener, tls.clone(), signal()));
+                servers.spawn(serve(app, listener, tls.clone(), self.stop_signal()));
             }
             Some(rest_l) => {
                 let g = grpc_router().fallback(rest::not_found);
-                servers.push(serve(g, listener, tls.clone(), signal()));
-                let r = rest::router(state.clone()).fallback(rest::not_found);
-                servers.push(serve(r, rest_l, tls, signal()));
+                servers.spawn(serve(g, listener, tls.clone(), self.stop_signal()));
+                let r = rest::router(self.state.clone()).fallback(rest::not_found);
+                servers.spawn(serve(r, rest_l, tls, self.stop_signal()));
             }
         }
-        let mut servers = tokio::spawn(async move {
-            let results = futures_join_all(servers).await;
-            results.into_iter().collect::<Result<Vec<()>, ServeError>>()
-        });
+        servers
+    }
 
-        tokio::pin!(shutdown);
-        let outcome = tokio::select! {
-            _ = &mut shutdown => Ok(()),
-            Some(e) = fatal_rx.recv() => Err(ServeError::Table(e)),
-            r = &mut servers => {
-                // a server ended by itself: a transport failure
-                loader.abort();
-                upkeep.abort();
-                r.map_err(|e| ServeError::Transport(e.to_string()))??;
-                return Err(ServeError::Transport("the server stopped".into()));
-            }
-        };
+    /// Completes when the stop signal turns true.
+    fn stop_signal(&self) -> impl Future<Output = ()> + Send + 'static {
+        let mut stop = self.stopped.clone();
+        async move {
+            let _ = stop.wait_for(|s| *s).await;
+        }
+    }
+
+    /// Shutdown: the servers stop accepting and open streams end after their
+    /// current reply, health says "not serving", in-flight requests get at
+    /// most [`SHUTDOWN_GRACE`] to finish; then the background tasks stop.
+    async fn drain(mut self, mut servers: Servers) -> Result<(), ServeError> {
         tracing::info!("shutting down: finishing in-flight requests");
-        let _ = stop_tx.send(true);
-        set_health(&health, false).await;
-        match tokio::time::timeout(SHUTDOWN_GRACE, &mut servers).await {
-            Ok(r) => {
-                r.map_err(|e| ServeError::Transport(e.to_string()))??;
-            }
+        let _ = self.stop.send(true);
+        set_health(&self.health, false).await;
+        match tokio::time::timeout(SHUTDOWN_GRACE, servers.finished()).await {
+            Ok(r) => r?,
             Err(_) => {
                 tracing::warn!("shutdown grace period over; closing open connections");
-                servers.abort();
+                servers.tasks.abort_all();
             }
         }
-        loader.abort();
-        upkeep.abort();
+        self.background.abort_all();
         tracing::info!("stopped");
-        outcome
+        Ok(())
+    }
+}
+
+/// Loads or builds the cell table and marks the service ready, on the
+/// calling (blocking) thread: the injected `table` (checked against the
+/// robot), else the one at `table.path` or built over `table.grid` on the
+/// compute pool. Errors name the key.
+fn load_table(st: &AppState, table: Option<Arc<CellTable>>) -> Result<(), String> {
+    let started = Instant::now();
+    // the verifier's model-only set-up on the compute pool
+    // while this thread reads the table
+    let model = st.model.clone();
+    st.pool
+        .spawn(move || crate::reach::SampledControl::prepare(&model));
+    let (table, summary) = match table {
+        Some(t) => {
+            t.check_model(&st.model)
+                .map_err(|e| format!("table: {e}"))?;
+            let s = summary(&t, TableSource::Provided, 0.0, None);
+            (t, s)
+        }
+        None => {
+            let cfg = &st.config.table;
+            let (t, s) = st.pool.install(|| {
+                let path = (!cfg.path.as_os_str().is_empty()).then_some(cfg.path.as_path());
+                load_or_build_table(&st.model, path, &cfg.grid, &st.progress)
+            })?;
+            (Arc::new(t), s)
+        }
+    };
+    metrics::gauge_table_build(started.elapsed().as_secs_f64());
+    st.set_ready(table, summary)
+}
+
+/// The server tasks, one per listener, and how each ended.
+#[derive(Default)]
+struct Servers {
+    tasks: JoinSet<Result<(), ServeError>>,
+    /// The tasks' ids in listener order (gRPC, or both, first; then REST).
+    order: Vec<tokio::task::Id>,
+    /// How each task ended, in listener order; `None` while it runs.
+    ended: Vec<Option<Result<(), ServeError>>>,
+}
+
+impl Servers {
+    /// Runs `server` as a task of its own.
+    fn spawn(&mut self, server: impl Future<Output = Result<(), ServeError>> + Send + 'static) {
+        let task = self.tasks.spawn(server);
+        self.order.push(task.id());
+        self.ended.push(None);
+    }
+
+    /// Waits until every server has ended, and returns the first error in
+    /// listener order (a task that panicked or was cancelled is a transport
+    /// error). Cancel-safe: what ended before a cancelled wait is kept for
+    /// the next.
+    async fn finished(&mut self) -> Result<(), ServeError> {
+        while let Some(joined) = self.tasks.join_next_with_id().await {
+            let (id, result) = match joined {
+                Ok((id, result)) => (id, result),
+                Err(e) => (e.id(), Err(ServeError::Transport(e.to_string()))),
+            };
+            if let Some(i) = self.order.iter().position(|&o| o == id) {
+                self.ended[i] = Some(result);
+            }
+        }
+        for result in std::mem::take(&mut self.ended).into_iter().flatten() {
+            result?;
+        }
+        Ok(())
     }
 }
 
 /// Sets the `grpc.health.v1` status of the whole server (`""`, what probes
 /// ask by default) and of `reachguard.v1.Verifier`.
-async fn set_health(health: &tonic_health::server::HealthReporter, serving: bool) {
+async fn set_health(health: &HealthReporter, serving: bool) {
     use tonic_health::ServingStatus;
     let status = if serving {
         ServingStatus::Serving
@@ -275,22 +394,6 @@ async fn set_health(health: &tonic_health::server::HealthReporter, serving: bool
             .set_not_serving::<VerifierServer<GrpcVerifier>>()
             .await;
     }
-}
-
-/// Runs every future as its own task and waits for all of them.
-async fn futures_join_all<F>(futs: Vec<F>) -> Vec<Result<(), ServeError>>
-where
-    F: Future<Output = Result<(), ServeError>> + Send + 'static,
-{
-    let handles: Vec<_> = futs.into_iter().map(tokio::spawn).collect();
-    let mut out = Vec::with_capacity(handles.len());
-    for h in handles {
-        out.push(
-            h.await
-                .unwrap_or_else(|e| Err(ServeError::Transport(e.to_string()))),
-        );
-    }
-    out
 }
 
 /// The verifier settings that depend on the robot (the grid against the
@@ -318,7 +421,7 @@ fn load_robot(config: &ServiceConfig) -> Result<RobotModel, ServeError> {
 fn serve(
     app: axum::Router,
     listener: TcpListener,
-    tls: Option<tonic::transport::ServerTlsConfig>,
+    tls: Option<ServerTlsConfig>,
     signal: impl Future<Output = ()> + Send + 'static,
 ) -> impl Future<Output = Result<(), ServeError>> + Send {
     let app = app
