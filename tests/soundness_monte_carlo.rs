@@ -311,7 +311,7 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
                     let mut data = Data::<f64>::new(&model);
                     let mut step = 0usize;
                     let mut clearance_checks = 0;
-                    simulate(&sim, &mut rng, |s| {
+                    simulate(&sim, rng, |s| {
                         let with_points = step.is_multiple_of(4);
                         step += 1;
                         if with_points && human.is_some() {
@@ -490,7 +490,7 @@ fn tightness_report() {
                     h: 5e-4,
                     t_end,
                 };
-                simulate(&sim, &mut rng, |s| {
+                simulate(&sim, rng, |s| {
                     let frames =
                         reachguard::robot::forward_kinematics(&model, &mut data, &s.q).to_vec();
                     let origins: Vec<f64> = frames.iter().flat_map(|f| f.pos).collect();

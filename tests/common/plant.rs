@@ -1,6 +1,6 @@
 //! The true nonlinear PUMA 560 under computed-torque control as a drive runs
 //! it, for the Monte Carlo soundness tests (the library's `reachguard::sim`
-//! plant, drive and disturbance): RK4 with a fine step, the law
+//! closed loop of plant, drive and disturbance): RK4 with a fine step, the law
 //! evaluated every minor cycle (`controller.sample_time`; 0 = at every RK4
 //! stage) from a noisy measurement and the torque held in between, a
 //! disturbance torque anywhere in `τ_ME` (constant, switching, bang-bang,
@@ -12,14 +12,15 @@
 use std::sync::Arc;
 
 use reachguard::interval::Interval;
-use reachguard::robot::{Data, RobotModel, forward_kinematics, inertia_matrix};
-// re-exported for the tests that use them (not every test binary does)
-#[allow(unused_imports)]
-pub use reachguard::sim::{DISTURBANCES, Disturbance, Noise, desired_at};
-use reachguard::sim::{DisturbanceSource, Drive, Plant, Sensor};
+use reachguard::robot::{Data, RobotModel, forward_kinematics};
+use reachguard::sim::{ClosedLoop, Drive, Plant, Randomness, Schedule, Sensor};
 use reachguard::trajectory::Trajectory;
 use reachguard::verify::ReachableSet;
 use reachguard::zonotope::Zonotope;
+
+// re-exported for the tests that use them (not every test binary does)
+#[allow(unused_imports)]
+pub use reachguard::sim::{DISTURBANCES, Disturbance, Noise, desired_at};
 
 use super::Rng;
 
@@ -48,121 +49,46 @@ pub struct Run<'a> {
     pub t_end: f64,
 }
 
-/// Simulates `run`, calling `observe` at every step point (including t = 0).
-/// The right-hand side is smooth within a step: steps end at the samples
-/// (where the held torque changes) and the disturbance is held over a step
-/// (a zero-order-hold input, still anywhere in `τ_ME`; the state-dependent
-/// kinds are decided from the state at the step's start). The plant, the
-/// drive and the disturbance are the library's (`reachguard::sim`), the ones
-/// the simulator runs; `sample_time = 0` evaluates the law at every RK4 stage
-/// (the paper's continuous idealisation), which only these tests need.
-pub fn simulate(run: &Run<'_>, rng: &mut Rng, mut observe: impl FnMut(&Sample)) {
-    let model = run.model;
+/// Simulates `run`, calling `observe` at every step point (including t = 0):
+/// the library's closed loop (`reachguard::sim::ClosedLoop`, the one the
+/// simulator runs) on the drive's own clock, RK4 steps on the grid of
+/// `run.h` ending at the samples (where the held torque changes), one random
+/// stream for the measurement noise and the disturbance. `sample_time = 0`
+/// evaluates the law at every RK4 stage (the paper's continuous
+/// idealisation), which only these tests need.
+pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
+    let model = Arc::new(run.model.clone());
     let n = model.dof();
-    let ctl = &model.controller;
-    let ts = ctl.sample_time;
-    let shared = Arc::new(model.clone());
-    let sensor = Sensor::new(run.noise, vec![0.0; n], ctl.measurement_error.clone())
-        .expect("a sensor inside the measurement error");
-    let mut drive = Drive::new(shared.clone(), sensor, run.desired.clone(), 0.0);
+    let sensor = Sensor::new(
+        run.noise,
+        vec![0.0; n],
+        model.controller.measurement_error.clone(),
+    )
+    .expect("a sensor inside the measurement error");
+    let mut drive = Drive::new(model.clone(), sensor, run.desired.clone(), 0.0);
     drive.set_integral(&run.integral0);
-    let mut plant = Plant::new(shared, run.q0, run.qd0);
-    let mut dist = DisturbanceSource::new(run.disturbance, &ctl.model_error, rng);
-    let mut ddata = Data::<f64>::new(model);
-    let mut z = run.integral0.clone();
-    let mut t = 0.0;
-    let mut d = vec![0.0; n];
-    let mut next_sample = 0.0;
-    // the continuous law sees q̈_des jump at joins: RK4 steps must not
-    // straddle them (the held torque of a sampled law does not change there)
-    let mut joins = Vec::new();
-    let mut acc = 0.0;
-    for p in &run.desired.pieces {
-        acc += p.duration;
-        joins.push(acc);
-    }
-    let mut next_join = 0;
-    // the torque of the continuous law at time `tt` and state `(q, qd)`, its
-    // measurement drawn per evaluation
-    let continuous = |drive: &mut Drive,
-                      rng: &mut Rng,
-                      z: &[f64],
-                      tt: f64,
-                      old: bool,
-                      q: &[f64],
-                      qd: &[f64],
-                      tau: &mut [f64]| {
-        let s = desired_at(run.desired, tt, old);
-        let (mut qm, mut qdm) = (vec![0.0; n], vec![0.0; n]);
-        drive.sensor().measure(q, qd, &s, rng, &mut qm, &mut qdm);
-        drive.law(&s, &qm, &qdm, z, tau);
+    let plant = Plant::new(model, run.q0, run.qd0);
+    let schedule = Schedule::Clocked {
+        grid: run.h,
+        end: run.t_end,
     };
-    let mut tau_now = vec![0.0; n];
-    loop {
-        if ts > 0.0 && t >= next_sample - 1e-12 {
-            let (q, qd) = (plant.q.clone(), plant.qd.clone());
-            drive.sample(t, &q, &qd, rng);
-            tau_now.copy_from_slice(drive.torque());
-            next_sample += ts;
-        } else if ts == 0.0 {
-            let (q, qd) = (plant.q.clone(), plant.qd.clone());
-            continuous(&mut drive, rng, &z, t, false, &q, &qd, &mut tau_now);
-        }
-        observe(&Sample {
-            t,
-            q: plant.q.clone(),
-            qd: plant.qd.clone(),
-            tau: tau_now.clone(),
-        });
-        if t >= run.t_end - 1e-12 {
-            break;
-        }
-        let mut t_next = ((t / run.h + 1e-9).floor() + 1.0) * run.h;
-        if ts > 0.0 {
-            t_next = t_next.min(next_sample);
-        } else {
-            while next_join < joins.len() && joins[next_join] <= t + 1e-12 {
-                next_join += 1;
-            }
-            if next_join < joins.len() {
-                t_next = t_next.min(joins[next_join]);
-            }
-        }
-        t_next = t_next.min(run.t_end);
-        let step = t_next - t;
-        dist.advance(t, rng);
-        let s = desired_at(run.desired, t, false);
-        let ed: Vec<f64> = (0..n).map(|j| s.qd[j] - plant.qd[j]).collect();
-        let q_now = plant.q.clone();
-        let hinv = || {
-            inertia_matrix(model, &mut ddata, &q_now)
-                .try_inverse()
-                .expect("SPD inertia")
-        };
-        dist.value(t, hinv, &ed, &mut d);
-        if ts > 0.0 {
-            // the torque is held: only the state moves
-            let applied: Vec<f64> = tau_now.iter().zip(&d).map(|(a, b)| a + b).collect();
-            plant.step_held(step, &applied).expect("SPD inertia");
-        } else {
-            // the law at every stage (its noise drawn per stage); the stages
-            // belong to the step's own piece: at a join that ends the step
-            // the last stage takes the old piece
-            plant
-                .step_with(step, |off, q, qd, out| {
-                    continuous(&mut drive, rng, &z, t + off, off == step, q, qd, out);
-                    for (o, dj) in out.iter_mut().zip(&d) {
-                        *o += dj;
-                    }
-                })
-                .expect("SPD inertia");
-            // the continuous integral of the error (Euler is enough here)
-            for ((zj, want), got) in z.iter_mut().zip(&s.q).zip(&plant.q) {
-                *zj += step * (want - got);
-            }
-        }
-        t = t_next;
-    }
+    let mut closed_loop = ClosedLoop::new(
+        plant,
+        drive,
+        run.disturbance,
+        Randomness::Shared(rng),
+        schedule,
+    );
+    closed_loop
+        .run(|lp, point| {
+            observe(&Sample {
+                t: point.t,
+                q: lp.plant().q.clone(),
+                qd: lp.plant().qd.clone(),
+                tau: lp.torque().to_vec(),
+            })
+        })
+        .expect("SPD inertia");
 }
 
 /// What an escape check found.
