@@ -12,13 +12,13 @@ const A: [f64; 6] = [0.1, -0.5, 0.3, 0.2, -0.4, 0.6];
 const B: [f64; 6] = [0.4, -0.2, 0.1, 0.5, -0.1, 0.2];
 
 /// An exact drive of the PUMA 560 with `sample_time = ts` on `desired`,
-/// undisturbed, from rest at `A`.
+/// undisturbed, from `A` moving at 0.05 rad/s per joint.
 fn exact_loop(ts: f64, desired: Trajectory, schedule: Schedule) -> ClosedLoop {
     let mut model = RobotModel::puma560();
     model.controller.sample_time = ts;
     let model = Arc::new(model);
     let drive = Drive::new(model.clone(), Sensor::exact(6), desired, 0.0);
-    let plant = Plant::new(model, &A, &[0.0; 6]);
+    let plant = Plant::new(model, &A, &[0.05; 6]);
     let randomness = Randomness::Shared(Rng::new(1));
     ClosedLoop::new(plant, drive, Disturbance::Zero, randomness, schedule)
 }
@@ -61,7 +61,8 @@ fn the_continuous_law_cuts_its_steps_at_the_joins() {
     .unwrap();
     assert!(times.contains(&0.0013), "{times:?}");
     assert!((times.last().unwrap() - end).abs() < 1e-12, "{times:?}");
-    assert_eq!(times.len(), 1 + 7 + 1, "{times:?}");
+    // the start, then 0.5, 1, the join, 1.5, 2, 2.5 and the end (3 ms)
+    assert_eq!(times.len(), 1 + 7, "{times:?}");
 }
 
 #[test]
