@@ -482,4 +482,92 @@ mod tests {
             "{md}"
         );
     }
+
+    /// Two runs that reach every row and every branch of the table: one
+    /// with the paper's column, stops, faults, errors and a crossing, one
+    /// without the paper, faults or service times, with one trajectory not
+    /// completed.
+    fn every_row() -> Vec<RunReport> {
+        let mut crossed = TrajectoryReport {
+            interruptions: 1,
+            stop_only: 1,
+            kept: 2,
+            late: 1,
+            contacts_moving: 1,
+            joint_limit_violations: 2,
+            velocity_limit_violations: 1,
+            max_torque_share: 0.875,
+            cat1_stops: 1,
+            latched_s: 0.5,
+            min_clearance_moving: 0.125,
+            ..traj("t1", 2.0, Some(3.0), &[1000, 3000, 2500])
+        };
+        crossed.stops.insert("late".into(), 1);
+        crossed.stops.insert("collision".into(), 2);
+        crossed.errors.insert("UNAVAILABLE".into(), 1);
+        crossed.faults.insert("kill".into(), 1);
+        crossed.faults.insert("slow".into(), 2);
+        let mut a = run("A", vec![crossed, traj("t2", 1.0, Some(1.25), &[500, 700])]);
+        a.order = Order::Sequential;
+        a.cycle = 0.08;
+        a.paper = Some(PaperColumn {
+            duration_increase_pct: 12.34,
+            mean_ms: 41.6,
+            std_ms: 7.5,
+            completed: 15,
+        });
+        a.link.streams_opened = 3;
+        a.link.abandoned = 1;
+        let mut b = run(
+            "E",
+            vec![
+                TrajectoryReport {
+                    min_clearance_moving: f64::INFINITY,
+                    ..traj("t1", 2.0, Some(2.5), &[])
+                },
+                TrajectoryReport {
+                    min_clearance_moving: f64::INFINITY,
+                    ..traj("t2", 1.0, None, &[])
+                },
+            ],
+        );
+        b.candidates.push("reduce 0.5".into());
+        b.link.streams_opened = 1;
+        let mut runs = vec![a, b];
+        summarise(&mut runs);
+        runs
+    }
+
+    #[test]
+    fn the_table_has_every_row_in_its_order_and_format() {
+        let md = markdown(&every_row(), "Machine: test.");
+        let expected = "\
+| | A | E |
+|---|---|---|
+| major cycle | 80 ms | 100 ms |
+| candidates | 2 (sequential) | 3 (parallel) |
+| **paper**: duration increase | 12.3 % | — |
+| **ours**: duration increase (trajectories all runs completed) | 50.0 % | 25.0 % |
+| ours: duration increase (this run's completed) | 37.5 % | 25.0 % |
+| ours: … where nobody crossed the curtain | 25.0 % | 25.0 % |
+| ours: … where someone crossed it (stop, wait for the reset) | 50.0 % | — |
+| ours: duration increase less the time the curtain was latched (all runs completed) | 25.0 % | 25.0 % |
+| **paper**: computation per major step, mean ± sd | 42 ± 8 ms | — |
+| **ours**: service time per major step, mean ± sd | 1.540 ± 1.133 ms | 0.000 ± 0.000 ms |
+| ours: round trip per major step, mean ± sd (p99) | 1.640 ± 1.133 ms (3.10) | 0.000 ± 0.000 ms (0.00) |
+| **paper**: completed | 15 / 16 | — |
+| **ours**: completed | 2 / 2 | 1 / 2 |
+| contacts with the person while moving | 1 | 0 |
+| least true clearance while moving | 0.125 m | — |
+| stops by cause | collision 2, late 1 | none |
+| cycles where only the stop was safe | 20.0 % | 0.0 % |
+| cycles without a verified answer (late / error) | 2 (1 late, 1 error) | 0 (0 late, 0 error) |
+| faults injected; category 1 stops | kill 1, slow 2; 1 | ; 0 |
+| verify streams opened (abandoned after a late answer) | 3 (1) | 1 (0) |
+| true limit violations; peak torque / limit | 3; 0.88 | 0; 0.00 |
+
+Machine: test.
+";
+        assert_eq!(md, expected, "\n{md}");
+    }
 }
