@@ -136,8 +136,15 @@ fn p99(xs: &[f64]) -> f64 {
 /// Summarises the runs; `common` averages the duration increase over the
 /// trajectories every run completed (the paper's definition).
 pub fn summarise(runs: &mut [RunReport]) {
-    let common: BTreeSet<String> = runs
-        .iter()
+    let common = completed_by_every_run(runs);
+    for r in runs.iter_mut() {
+        r.summary = summary(&r.trajectories, &common);
+    }
+}
+
+/// The names of the trajectories every run completed.
+fn completed_by_every_run(runs: &[RunReport]) -> BTreeSet<String> {
+    runs.iter()
         .map(|r| {
             r.trajectories
                 .iter()
@@ -146,93 +153,119 @@ pub fn summarise(runs: &mut [RunReport]) {
                 .collect::<BTreeSet<String>>()
         })
         .reduce(|a, b| a.intersection(&b).cloned().collect())
-        .unwrap_or_default();
-    for r in runs.iter_mut() {
-        let inc = |t: &TrajectoryReport| t.duration.map(|d| 100.0 * (d - t.nominal) / t.nominal);
-        let all: Vec<f64> = r.trajectories.iter().filter_map(inc).collect();
-        let com: Vec<f64> = r
-            .trajectories
+        .unwrap_or_default()
+}
+
+/// The summary of one run's trajectories; `common`: the names of those
+/// every run completed.
+fn summary(trajectories: &[TrajectoryReport], common: &BTreeSet<String>) -> Summary {
+    let mut s = Summary {
+        min_clearance_moving: f64::INFINITY,
+        ..Default::default()
+    };
+    duration_increases(&mut s, trajectories, common);
+    step_times(&mut s, trajectories);
+    totals(&mut s, trajectories);
+    s
+}
+
+/// A trajectory's duration increase over its nominal duration, % (`None`:
+/// not completed).
+fn increase_pct(t: &TrajectoryReport) -> Option<f64> {
+    t.duration.map(|d| 100.0 * (d - t.nominal) / t.nominal)
+}
+
+/// The average of `v` (`None` when it is empty).
+fn average(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// The trajectories completed and attempted, and the average duration
+/// increases, %: over the trajectories every run completed (`common`), over
+/// this run's completed ones, split by whether someone crossed the
+/// curtain, and over `common` less the time the curtain was latched.
+fn duration_increases(
+    s: &mut Summary,
+    trajectories: &[TrajectoryReport],
+    common: &BTreeSet<String>,
+) {
+    let all: Vec<f64> = trajectories.iter().filter_map(increase_pct).collect();
+    let com: Vec<f64> = trajectories
+        .iter()
+        .filter(|t| common.contains(&t.name))
+        .filter_map(increase_pct)
+        .collect();
+    let unlatched: Vec<f64> = trajectories
+        .iter()
+        .filter(|t| common.contains(&t.name))
+        .filter_map(|t| {
+            t.duration
+                .map(|d| 100.0 * (d - t.latched_s - t.nominal) / t.nominal)
+        })
+        .collect();
+    let split = |crossed: bool| -> Option<f64> {
+        let v: Vec<f64> = trajectories
             .iter()
-            .filter(|t| common.contains(&t.name))
-            .filter_map(inc)
+            .filter(|t| (t.interruptions > 0) == crossed)
+            .filter_map(increase_pct)
             .collect();
-        let unlatched: Vec<f64> = r
-            .trajectories
-            .iter()
-            .filter(|t| common.contains(&t.name))
-            .filter_map(|t| {
-                t.duration
-                    .map(|d| 100.0 * (d - t.latched_s - t.nominal) / t.nominal)
-            })
-            .collect();
-        let split = |crossed: bool| -> Option<f64> {
-            let v: Vec<f64> = r
-                .trajectories
-                .iter()
-                .filter(|t| (t.interruptions > 0) == crossed)
-                .filter_map(inc)
-                .collect();
-            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-        };
-        let service: Vec<f64> = r
-            .trajectories
-            .iter()
-            .flat_map(|t| t.service_us.iter().map(|&u| u as f64 / 1000.0))
-            .collect();
-        let rtt: Vec<f64> = r
-            .trajectories
-            .iter()
-            .flat_map(|t| t.round_trip_us.iter().map(|&u| u as f64 / 1000.0))
-            .collect();
-        let (sm, ss) = mean_std(&service);
-        let (rm, rs) = mean_std(&rtt);
-        let mut s = Summary {
-            completed: all.len(),
-            attempted: r.trajectories.len(),
-            duration_increase_common_pct: (!com.is_empty())
-                .then(|| com.iter().sum::<f64>() / com.len() as f64),
-            duration_increase_pct: (!all.is_empty())
-                .then(|| all.iter().sum::<f64>() / all.len() as f64),
-            duration_increase_uncrossed_pct: split(false),
-            duration_increase_crossed_pct: split(true),
-            duration_increase_unlatched_pct: (!unlatched.is_empty())
-                .then(|| unlatched.iter().sum::<f64>() / unlatched.len() as f64),
-            service_mean_ms: sm,
-            service_std_ms: ss,
-            service_p99_ms: p99(&service),
-            round_trip_mean_ms: rm,
-            round_trip_std_ms: rs,
-            round_trip_p99_ms: p99(&rtt),
-            min_clearance_moving: f64::INFINITY,
-            ..Default::default()
-        };
-        let mut stop_only = 0;
-        for t in &r.trajectories {
-            s.cycles += t.cycles;
-            s.contacts_moving += t.contacts_moving;
-            s.min_clearance_moving = s.min_clearance_moving.min(t.min_clearance_moving);
-            for (k, v) in &t.stops {
-                *s.stops.entry(k.clone()).or_default() += v;
-            }
-            for (k, v) in &t.faults {
-                *s.faults.entry(k.clone()).or_default() += v;
-            }
-            s.cat1_stops += t.cat1_stops;
-            for (k, v) in &t.refused {
-                *s.refused.entry(k.clone()).or_default() += v;
-            }
-            for (k, v) in &t.errors {
-                *s.errors.entry(k.clone()).or_default() += v;
-            }
-            stop_only += t.stop_only;
-            s.kept += t.kept;
-            s.late += t.late;
-            s.limit_violations += t.joint_limit_violations + t.velocity_limit_violations;
-            s.max_torque_share = s.max_torque_share.max(t.max_torque_share);
+        average(&v)
+    };
+    s.completed = all.len();
+    s.attempted = trajectories.len();
+    s.duration_increase_common_pct = average(&com);
+    s.duration_increase_pct = average(&all);
+    s.duration_increase_uncrossed_pct = split(false);
+    s.duration_increase_crossed_pct = split(true);
+    s.duration_increase_unlatched_pct = average(&unlatched);
+}
+
+/// The service time and the round trip per major step, ms: mean, standard
+/// deviation, 99th percentile.
+fn step_times(s: &mut Summary, trajectories: &[TrajectoryReport]) {
+    let service: Vec<f64> = trajectories
+        .iter()
+        .flat_map(|t| t.service_us.iter().map(|&u| u as f64 / 1000.0))
+        .collect();
+    let rtt: Vec<f64> = trajectories
+        .iter()
+        .flat_map(|t| t.round_trip_us.iter().map(|&u| u as f64 / 1000.0))
+        .collect();
+    (s.service_mean_ms, s.service_std_ms) = mean_std(&service);
+    s.service_p99_ms = p99(&service);
+    (s.round_trip_mean_ms, s.round_trip_std_ms) = mean_std(&rtt);
+    s.round_trip_p99_ms = p99(&rtt);
+}
+
+/// The counts added up over the trajectories (cycles, contacts, stops,
+/// refusals, faults, errors, …), the least clearance and the peak torque
+/// share, and the share of cycles where only the stop was safe.
+fn totals(s: &mut Summary, trajectories: &[TrajectoryReport]) {
+    let mut stop_only = 0;
+    for t in trajectories {
+        s.cycles += t.cycles;
+        s.contacts_moving += t.contacts_moving;
+        s.min_clearance_moving = s.min_clearance_moving.min(t.min_clearance_moving);
+        for (k, v) in &t.stops {
+            *s.stops.entry(k.clone()).or_default() += v;
         }
-        s.stop_only_pct = 100.0 * stop_only as f64 / s.cycles.max(1) as f64;
-        r.summary = s;
+        for (k, v) in &t.faults {
+            *s.faults.entry(k.clone()).or_default() += v;
+        }
+        s.cat1_stops += t.cat1_stops;
+        for (k, v) in &t.refused {
+            *s.refused.entry(k.clone()).or_default() += v;
+        }
+        for (k, v) in &t.errors {
+            *s.errors.entry(k.clone()).or_default() += v;
+        }
+        stop_only += t.stop_only;
+        s.kept += t.kept;
+        s.late += t.late;
+        s.limit_violations += t.joint_limit_violations + t.velocity_limit_violations;
+        s.max_torque_share = s.max_torque_share.max(t.max_torque_share);
     }
+    s.stop_only_pct = 100.0 * stop_only as f64 / s.cycles.max(1) as f64;
 }
 
 fn pct(x: Option<f64>) -> String {
@@ -241,169 +274,193 @@ fn pct(x: Option<f64>) -> String {
 
 /// The Markdown table: the paper's numbers beside ours.
 pub fn markdown(runs: &[RunReport], machine: &str) -> String {
-    let mut out = String::new();
-    out.push_str("| | ");
-    out.push_str(
-        &runs
-            .iter()
-            .map(|r| r.name.clone())
-            .collect::<Vec<_>>()
-            .join(" | "),
-    );
-    out.push_str(" |\n|---|");
-    out.push_str(&"---|".repeat(runs.len()));
-    out.push('\n');
-    let row = |out: &mut String, label: &str, f: &dyn Fn(&RunReport) -> String| {
-        out.push_str(&format!("| {label} | "));
-        out.push_str(&runs.iter().map(f).collect::<Vec<_>>().join(" | "));
-        out.push_str(" |\n");
-    };
-    row(&mut out, "major cycle", &|r| {
-        format!("{} ms", (r.cycle * 1000.0).round())
-    });
-    row(&mut out, "candidates", &|r| {
-        format!(
-            "{} ({})",
-            r.candidates.len(),
-            match r.order {
-                Order::Parallel => "parallel",
-                Order::Sequential => "sequential",
-            }
-        )
-    });
-    row(&mut out, "**paper**: duration increase", &|r| {
-        r.paper.map_or("—".into(), |p| {
-            format!("{:.1} %", p.duration_increase_pct)
-        })
-    });
-    row(
-        &mut out,
-        "**ours**: duration increase (trajectories all runs completed)",
-        &|r| pct(r.summary.duration_increase_common_pct),
-    );
-    row(
-        &mut out,
-        "ours: duration increase (this run's completed)",
-        &|r| pct(r.summary.duration_increase_pct),
-    );
-    row(
-        &mut out,
-        "ours: … where nobody crossed the curtain",
-        &|r| pct(r.summary.duration_increase_uncrossed_pct),
-    );
-    row(
-        &mut out,
-        "ours: … where someone crossed it (stop, wait for the reset)",
-        &|r| pct(r.summary.duration_increase_crossed_pct),
-    );
-    row(
-        &mut out,
-        "ours: duration increase less the time the curtain was latched (all runs completed)",
-        &|r| pct(r.summary.duration_increase_unlatched_pct),
-    );
-    row(
-        &mut out,
-        "**paper**: computation per major step, mean ± sd",
-        &|r| {
+    let mut table = Table::header(runs);
+    table.run_rows();
+    table.duration_rows();
+    table.time_rows();
+    table.completion_rows();
+    table.safety_rows();
+    table.fault_and_limit_rows();
+    table.out.push_str(&format!("\n{machine}\n"));
+    table.out
+}
+
+/// The Markdown table being written: a column per run.
+struct Table<'a> {
+    runs: &'a [RunReport],
+    out: String,
+}
+
+impl<'a> Table<'a> {
+    /// The header: a column per run, by name.
+    fn header(runs: &'a [RunReport]) -> Table<'a> {
+        let mut out = String::new();
+        out.push_str("| | ");
+        out.push_str(
+            &runs
+                .iter()
+                .map(|r| r.name.clone())
+                .collect::<Vec<_>>()
+                .join(" | "),
+        );
+        out.push_str(" |\n|---|");
+        out.push_str(&"---|".repeat(runs.len()));
+        out.push('\n');
+        Table { runs, out }
+    }
+
+    /// One row: its label, then `cell` of every run.
+    fn row(&mut self, label: &str, cell: impl Fn(&RunReport) -> String) {
+        self.out.push_str(&format!("| {label} | "));
+        self.out
+            .push_str(&self.runs.iter().map(cell).collect::<Vec<_>>().join(" | "));
+        self.out.push_str(" |\n");
+    }
+
+    /// The major cycle and the candidates.
+    fn run_rows(&mut self) {
+        self.row("major cycle", |r| {
+            format!("{} ms", (r.cycle * 1000.0).round())
+        });
+        self.row("candidates", |r| {
+            format!(
+                "{} ({})",
+                r.candidates.len(),
+                match r.order {
+                    Order::Parallel => "parallel",
+                    Order::Sequential => "sequential",
+                }
+            )
+        });
+    }
+
+    /// The paper's duration increase, ours over the trajectories every run
+    /// completed, this run's, split by crossing, less the latched time.
+    fn duration_rows(&mut self) {
+        self.row("**paper**: duration increase", |r| {
+            r.paper.map_or("—".into(), |p| {
+                format!("{:.1} %", p.duration_increase_pct)
+            })
+        });
+        self.row(
+            "**ours**: duration increase (trajectories all runs completed)",
+            |r| pct(r.summary.duration_increase_common_pct),
+        );
+        self.row("ours: duration increase (this run's completed)", |r| {
+            pct(r.summary.duration_increase_pct)
+        });
+        self.row("ours: … where nobody crossed the curtain", |r| {
+            pct(r.summary.duration_increase_uncrossed_pct)
+        });
+        self.row(
+            "ours: … where someone crossed it (stop, wait for the reset)",
+            |r| pct(r.summary.duration_increase_crossed_pct),
+        );
+        self.row(
+            "ours: duration increase less the time the curtain was latched (all runs completed)",
+            |r| pct(r.summary.duration_increase_unlatched_pct),
+        );
+    }
+
+    /// The paper's computation time per major step, our service time and
+    /// round trip.
+    fn time_rows(&mut self) {
+        self.row("**paper**: computation per major step, mean ± sd", |r| {
             r.paper.map_or("—".into(), |p| {
                 format!("{:.0} ± {:.0} ms", p.mean_ms, p.std_ms)
             })
-        },
-    );
-    row(
-        &mut out,
-        "**ours**: service time per major step, mean ± sd",
-        &|r| {
+        });
+        self.row("**ours**: service time per major step, mean ± sd", |r| {
             format!(
                 "{:.3} ± {:.3} ms",
                 r.summary.service_mean_ms, r.summary.service_std_ms
             )
-        },
-    );
-    row(
-        &mut out,
-        "ours: round trip per major step, mean ± sd (p99)",
-        &|r| {
+        });
+        self.row("ours: round trip per major step, mean ± sd (p99)", |r| {
             format!(
                 "{:.3} ± {:.3} ms ({:.2})",
                 r.summary.round_trip_mean_ms,
                 r.summary.round_trip_std_ms,
                 r.summary.round_trip_p99_ms
             )
-        },
-    );
-    row(&mut out, "**paper**: completed", &|r| {
-        r.paper
-            .map_or("—".into(), |p| format!("{} / 16", p.completed))
-    });
-    row(&mut out, "**ours**: completed", &|r| {
-        format!("{} / {}", r.summary.completed, r.summary.attempted)
-    });
-    row(&mut out, "contacts with the person while moving", &|r| {
-        r.summary.contacts_moving.to_string()
-    });
-    row(&mut out, "least true clearance while moving", &|r| {
-        if r.summary.min_clearance_moving.is_finite() {
-            format!("{:.3} m", r.summary.min_clearance_moving)
-        } else {
-            "—".into()
-        }
-    });
-    row(&mut out, "stops by cause", &|r| {
-        if r.summary.stops.is_empty() {
-            "none".into()
-        } else {
-            r.summary
-                .stops
-                .iter()
-                .map(|(k, v)| format!("{k} {v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        }
-    });
-    row(&mut out, "cycles where only the stop was safe", &|r| {
-        format!("{:.1} %", r.summary.stop_only_pct)
-    });
-    row(
-        &mut out,
-        "cycles without a verified answer (late / error)",
-        &|r| {
+        });
+    }
+
+    /// The trajectories completed, the paper's and ours.
+    fn completion_rows(&mut self) {
+        self.row("**paper**: completed", |r| {
+            r.paper
+                .map_or("—".into(), |p| format!("{} / 16", p.completed))
+        });
+        self.row("**ours**: completed", |r| {
+            format!("{} / {}", r.summary.completed, r.summary.attempted)
+        });
+    }
+
+    /// What the paper did not measure: contacts, the least clearance, stops
+    /// by cause, cycles where only the stop was safe or nothing was
+    /// verified.
+    fn safety_rows(&mut self) {
+        self.row("contacts with the person while moving", |r| {
+            r.summary.contacts_moving.to_string()
+        });
+        self.row("least true clearance while moving", |r| {
+            if r.summary.min_clearance_moving.is_finite() {
+                format!("{:.3} m", r.summary.min_clearance_moving)
+            } else {
+                "—".into()
+            }
+        });
+        self.row("stops by cause", |r| {
+            if r.summary.stops.is_empty() {
+                "none".into()
+            } else {
+                r.summary
+                    .stops
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        });
+        self.row("cycles where only the stop was safe", |r| {
+            format!("{:.1} %", r.summary.stop_only_pct)
+        });
+        self.row("cycles without a verified answer (late / error)", |r| {
             format!(
                 "{} ({} late, {} error)",
                 r.summary.kept,
                 r.summary.late,
                 r.summary.errors.values().sum::<usize>()
             )
-        },
-    );
-    if runs.iter().any(|r| !r.summary.faults.is_empty()) {
-        row(&mut out, "faults injected; category 1 stops", &|r| {
-            let f: Vec<String> = r
-                .summary
-                .faults
-                .iter()
-                .map(|(k, v)| format!("{k} {v}"))
-                .collect();
-            format!("{}; {}", f.join(", "), r.summary.cat1_stops)
         });
     }
-    row(
-        &mut out,
-        "verify streams opened (abandoned after a late answer)",
-        &|r| format!("{} ({})", r.link.streams_opened, r.link.abandoned),
-    );
-    row(
-        &mut out,
-        "true limit violations; peak torque / limit",
-        &|r| {
+
+    /// The faults injected (only if any run had some), the verify streams
+    /// opened, the true robot's limit violations and peak torque.
+    fn fault_and_limit_rows(&mut self) {
+        if self.runs.iter().any(|r| !r.summary.faults.is_empty()) {
+            self.row("faults injected; category 1 stops", |r| {
+                let f: Vec<String> = r
+                    .summary
+                    .faults
+                    .iter()
+                    .map(|(k, v)| format!("{k} {v}"))
+                    .collect();
+                format!("{}; {}", f.join(", "), r.summary.cat1_stops)
+            });
+        }
+        self.row(
+            "verify streams opened (abandoned after a late answer)",
+            |r| format!("{} ({})", r.link.streams_opened, r.link.abandoned),
+        );
+        self.row("true limit violations; peak torque / limit", |r| {
             format!(
                 "{}; {:.2}",
                 r.summary.limit_violations, r.summary.max_torque_share
             )
-        },
-    );
-    out.push_str(&format!("\n{machine}\n"));
-    out
+        });
+    }
 }
 
 #[cfg(test)]
