@@ -261,54 +261,27 @@ impl Scenario {
         self.run.iter().find(|r| r.name.eq_ignore_ascii_case(name))
     }
 
-    fn validate(&self) -> Result<(), (String, String)> {
-        let bad = |f: String, m: String| Err((f, m));
-        let p = &self.plant;
-        if !(p.encoder_resolution.is_finite() && p.encoder_resolution >= 0.0) {
-            return bad(
-                "plant.encoder_resolution".into(),
-                "must be finite and >= 0 rad".into(),
-            );
-        }
-        if !(p.parametric_error.is_finite() && (0.0..0.5).contains(&p.parametric_error)) {
-            return bad(
-                "plant.parametric_error".into(),
-                "must be in [0, 0.5)".into(),
-            );
-        }
-        if !(p.step.is_finite() && p.step > 0.0 && p.step <= 5e-4 + 1e-12) {
-            return bad(
-                "plant.step".into(),
-                format!("must be in (0, 0.0005] s, got {}", p.step),
-            );
-        }
-        let c = &self.cell;
-        if c.curtains.is_empty() {
-            return bad("cell.curtains".into(), "needs at least one curtain".into());
-        }
-        for (i, k) in c.curtains.iter().enumerate() {
-            let n = k.normal;
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if !((len - 1.0).abs() < 1e-9 && n[2].abs() < 1e-12 && k.offset.is_finite()) {
-                return bad(
-                    format!("cell.curtains[{i}]"),
-                    "the normal must be a horizontal unit vector and the offset finite".into(),
-                );
-            }
-        }
-        for (v, f) in [
-            (c.v_max, "cell.v_max"),
-            (c.response_time, "cell.response_time"),
-            (c.reset_after, "cell.reset_after"),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return bad(f.into(), format!("must be finite and >= 0, got {v}"));
-            }
-        }
+    /// Checks every part in the order of the file; the first bad value is
+    /// refused as `(field, what is wrong)`.
+    fn validate(&self) -> Result<(), Invalid> {
+        self.plant.validate()?;
+        self.cell.validate()?;
         for (i, s) in self.script.iter().enumerate() {
-            s.validate(c.v_max, &format!("script[{i}]"))
+            s.validate(self.cell.v_max, &format!("script[{i}]"))
                 .map_err(|e| (e.field, e.message))?;
         }
+        self.validate_pairs()?;
+        if self.run.is_empty() {
+            return bad("run".into(), "needs at least one run".into());
+        }
+        for (i, r) in self.run.iter().enumerate() {
+            r.validate(i)?;
+        }
+        Ok(())
+    }
+
+    /// At least one pair; finite durations and poses; scripts that exist.
+    fn validate_pairs(&self) -> Result<(), Invalid> {
         if self.pair.is_empty() {
             return bad("pair".into(), "needs at least one trajectory pair".into());
         }
@@ -333,44 +306,114 @@ impl Scenario {
                 }
             }
         }
-        if self.run.is_empty() {
-            return bad("run".into(), "needs at least one run".into());
+        Ok(())
+    }
+}
+
+/// A refused value: the field (`pair[3].duration`) and what is wrong.
+type Invalid = (String, String);
+
+/// Refuses field `f` for `m`.
+fn bad(f: String, m: String) -> Result<(), Invalid> {
+    Err((f, m))
+}
+
+impl PlantSettings {
+    /// The encoder resolution, the parametric error and the RK4 step in
+    /// range.
+    fn validate(&self) -> Result<(), Invalid> {
+        let p = self;
+        if !(p.encoder_resolution.is_finite() && p.encoder_resolution >= 0.0) {
+            return bad(
+                "plant.encoder_resolution".into(),
+                "must be finite and >= 0 rad".into(),
+            );
         }
-        for (i, r) in self.run.iter().enumerate() {
-            if !(r.cycle.is_finite() && r.cycle > 0.0) {
-                return bad(format!("run[{i}].cycle"), "must be finite and > 0 s".into());
-            }
-            if r.candidates.is_empty() {
-                return bad(format!("run[{i}].candidates"), "needs at least one".into());
-            }
-            if !r.candidates.contains(&CandidateKind::Stop) {
+        if !(p.parametric_error.is_finite() && (0.0..0.5).contains(&p.parametric_error)) {
+            return bad(
+                "plant.parametric_error".into(),
+                "must be in [0, 0.5)".into(),
+            );
+        }
+        if !(p.step.is_finite() && p.step > 0.0 && p.step <= 5e-4 + 1e-12) {
+            return bad(
+                "plant.step".into(),
+                format!("must be in (0, 0.0005] s, got {}", p.step),
+            );
+        }
+        Ok(())
+    }
+}
+
+impl CellSettings {
+    /// At least one curtain, each with a horizontal unit normal and a
+    /// finite offset; the speed bound and the times finite and >= 0.
+    fn validate(&self) -> Result<(), Invalid> {
+        let c = self;
+        if c.curtains.is_empty() {
+            return bad("cell.curtains".into(), "needs at least one curtain".into());
+        }
+        for (i, k) in c.curtains.iter().enumerate() {
+            let n = k.normal;
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            if !((len - 1.0).abs() < 1e-9 && n[2].abs() < 1e-12 && k.offset.is_finite()) {
                 return bad(
-                    format!("run[{i}].candidates"),
-                    "must include stop: a cell that cannot brake has nothing to fall back on"
-                        .into(),
+                    format!("cell.curtains[{i}]"),
+                    "the normal must be a horizontal unit vector and the offset finite".into(),
                 );
             }
-            for (k, c) in r.candidates.iter().enumerate() {
-                if let CandidateKind::Reduce { factor } = c
-                    && !(factor.is_finite() && *factor > 0.0 && *factor < 1.0)
-                {
-                    return bad(
-                        format!("run[{i}].candidates[{k}].factor"),
-                        "must be in (0, 1)".into(),
-                    );
-                }
+        }
+        for (v, f) in [
+            (c.v_max, "cell.v_max"),
+            (c.response_time, "cell.response_time"),
+            (c.reset_after, "cell.reset_after"),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(f.into(), format!("must be finite and >= 0, got {v}"));
             }
-            if let Some(step) = r.restore_step
-                && !(step.is_finite() && step > 0.0)
+        }
+        Ok(())
+    }
+}
+
+impl RunSettings {
+    /// Run `i`: a positive cycle, candidates that include the stop, reduce
+    /// factors in (0, 1), a positive restore step, a minimum speed in
+    /// (0, 1].
+    fn validate(&self, i: usize) -> Result<(), Invalid> {
+        let r = self;
+        if !(r.cycle.is_finite() && r.cycle > 0.0) {
+            return bad(format!("run[{i}].cycle"), "must be finite and > 0 s".into());
+        }
+        if r.candidates.is_empty() {
+            return bad(format!("run[{i}].candidates"), "needs at least one".into());
+        }
+        if !r.candidates.contains(&CandidateKind::Stop) {
+            return bad(
+                format!("run[{i}].candidates"),
+                "must include stop: a cell that cannot brake has nothing to fall back on".into(),
+            );
+        }
+        for (k, c) in r.candidates.iter().enumerate() {
+            if let CandidateKind::Reduce { factor } = c
+                && !(factor.is_finite() && *factor > 0.0 && *factor < 1.0)
             {
                 return bad(
-                    format!("run[{i}].restore_step"),
-                    "must be finite and > 0".into(),
+                    format!("run[{i}].candidates[{k}].factor"),
+                    "must be in (0, 1)".into(),
                 );
             }
-            if !(r.min_speed.is_finite() && r.min_speed > 0.0 && r.min_speed <= 1.0) {
-                return bad(format!("run[{i}].min_speed"), "must be in (0, 1]".into());
-            }
+        }
+        if let Some(step) = r.restore_step
+            && !(step.is_finite() && step > 0.0)
+        {
+            return bad(
+                format!("run[{i}].restore_step"),
+                "must be finite and > 0".into(),
+            );
+        }
+        if !(r.min_speed.is_finite() && r.min_speed > 0.0 && r.min_speed <= 1.0) {
+            return bad(format!("run[{i}].min_speed"), "must be in (0, 1]".into());
         }
         Ok(())
     }
