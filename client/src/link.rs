@@ -131,6 +131,9 @@ impl Link {
         answer
     }
 
+    /// One request on the stream, its reply within `budget`: the stream
+    /// opened if there is none, the request sent, replies to earlier, late
+    /// requests skipped, the reply held back while the service is slow.
     fn exchange(&mut self, request: &VerifyRequest, budget: Duration) -> Answer {
         if self.offline {
             self.stream = None;
@@ -142,102 +145,111 @@ impl Link {
         let deadline = started + budget;
         let message = pb::VerifyRequest::from(request);
         let handle = self.handle.clone();
-        let delay = self.delay;
         handle.block_on(async {
-            if self.stream.is_none() {
-                match tokio::time::timeout_at(deadline.into(), open(self.endpoint.clone())).await {
-                    Ok(Ok(s)) => {
-                        self.stats.streams_opened += 1;
-                        self.stream = Some(s);
-                    }
-                    Ok(Err(e)) => {
-                        self.stats.connect_failures += 1;
-                        return Answer::Down { message: e };
-                    }
-                    Err(_) => {
-                        self.stats.connect_failures += 1;
-                        return Answer::Late;
-                    }
-                }
+            if let Err(answer) = self.ensure_stream(deadline).await {
+                return answer;
             }
-            let stream = self.stream.as_mut().expect("opened above");
-            if stream.tx.send(message).await.is_err() {
-                self.stream = None;
-                self.stats.streams_broken += 1;
-                return Answer::Down {
-                    message: "the stream closed".into(),
-                };
+            if let Err(answer) = self.send(message).await {
+                return answer;
             }
-            stream.outstanding += 1;
-            loop {
-                let next = tokio::time::timeout_at(deadline.into(), stream.rx.message()).await;
-                let reply = match next {
-                    Err(_) => {
-                        // the service answers a stream in order: the next
-                        // request would queue behind this one, so abandon
-                        // the stream (the next request opens a new one)
-                        self.stream = None;
-                        self.stats.abandoned += 1;
-                        return Answer::Late;
-                    }
-                    Ok(Ok(Some(r))) => r,
-                    Ok(Ok(None)) => {
-                        self.stream = None;
-                        self.stats.streams_broken += 1;
-                        return Answer::Down {
-                            message: "the service ended the stream".into(),
-                        };
-                    }
-                    Ok(Err(status)) => {
-                        self.stream = None;
-                        self.stats.streams_broken += 1;
-                        return Answer::Down {
-                            message: format!("{}: {}", status.code(), status.message()),
-                        };
-                    }
-                };
-                stream.outstanding -= 1;
-                if stream.outstanding > 0 {
-                    self.stats.stale_discarded += 1;
-                    continue; // the reply to an earlier, late request
-                }
-                if let Some(d) = delay {
-                    // a slow service: the reply is held back by `d`
-                    if started + d > deadline {
-                        tokio::time::sleep_until(deadline.into()).await;
-                        return Answer::Late;
-                    }
-                    tokio::time::sleep_until((started + d).into()).await;
-                }
-                let round_trip = started.elapsed();
-                return match reply.outcome {
-                    Some(pb::stream_reply::Outcome::Response(r)) => {
-                        match VerifyResponse::try_from(r) {
-                            Ok(response) => Answer::Verdicts {
-                                response,
-                                round_trip,
-                            },
-                            Err(e) => Answer::Refused {
-                                code: "MALFORMED_REPLY".into(),
-                                message: e.to_string(),
-                            },
-                        }
-                    }
-                    Some(pb::stream_reply::Outcome::Error(e)) => Answer::Refused {
-                        code: e.code,
-                        message: if e.field.is_empty() {
-                            e.error
-                        } else {
-                            format!("{}: {}", e.field, e.error)
-                        },
-                    },
-                    None => Answer::Refused {
-                        code: "MALFORMED_REPLY".into(),
-                        message: "a reply without outcome".into(),
-                    },
-                };
+            let reply = match self.reply(deadline).await {
+                Ok(reply) => reply,
+                Err(answer) => return answer,
+            };
+            if let Some(late) = self.hold_back(started, deadline).await {
+                return late;
             }
+            answer_of(reply, started.elapsed())
         })
+    }
+
+    /// Opens the stream if there is none, by `deadline`.
+    async fn ensure_stream(&mut self, deadline: Instant) -> Result<(), Answer> {
+        if self.stream.is_none() {
+            match tokio::time::timeout_at(deadline.into(), open(self.endpoint.clone())).await {
+                Ok(Ok(s)) => {
+                    self.stats.streams_opened += 1;
+                    self.stream = Some(s);
+                }
+                Ok(Err(e)) => {
+                    self.stats.connect_failures += 1;
+                    return Err(Answer::Down { message: e });
+                }
+                Err(_) => {
+                    self.stats.connect_failures += 1;
+                    return Err(Answer::Late);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sends `message` on the open stream.
+    async fn send(&mut self, message: pb::VerifyRequest) -> Result<(), Answer> {
+        let stream = self.stream.as_mut().expect("opened above");
+        if stream.tx.send(message).await.is_err() {
+            self.stream = None;
+            self.stats.streams_broken += 1;
+            return Err(Answer::Down {
+                message: "the stream closed".into(),
+            });
+        }
+        stream.outstanding += 1;
+        Ok(())
+    }
+
+    /// The reply to the request just sent, by `deadline`: the replies to
+    /// earlier, late requests that come first are discarded.
+    async fn reply(&mut self, deadline: Instant) -> Result<pb::StreamReply, Answer> {
+        let stream = self.stream.as_mut().expect("opened above");
+        loop {
+            let next = tokio::time::timeout_at(deadline.into(), stream.rx.message()).await;
+            let reply = match next {
+                Err(_) => {
+                    // the service answers a stream in order: the next
+                    // request would queue behind this one, so abandon
+                    // the stream (the next request opens a new one)
+                    self.stream = None;
+                    self.stats.abandoned += 1;
+                    return Err(Answer::Late);
+                }
+                Ok(Ok(Some(r))) => r,
+                Ok(Ok(None)) => {
+                    self.stream = None;
+                    self.stats.streams_broken += 1;
+                    return Err(Answer::Down {
+                        message: "the service ended the stream".into(),
+                    });
+                }
+                Ok(Err(status)) => {
+                    self.stream = None;
+                    self.stats.streams_broken += 1;
+                    return Err(Answer::Down {
+                        message: format!("{}: {}", status.code(), status.message()),
+                    });
+                }
+            };
+            stream.outstanding -= 1;
+            if stream.outstanding > 0 {
+                self.stats.stale_discarded += 1;
+                continue; // the reply to an earlier, late request
+            }
+            return Ok(reply);
+        }
+    }
+
+    /// A slow service ([`Link::set_delay`]): the reply is held back until
+    /// the delay after `started`, late if that is past `deadline`.
+    async fn hold_back(&self, started: Instant, deadline: Instant) -> Option<Answer> {
+        if let Some(d) = self.delay {
+            // a slow service: the reply is held back by `d`
+            if started + d > deadline {
+                tokio::time::sleep_until(deadline.into()).await;
+                return Some(Answer::Late);
+            }
+            tokio::time::sleep_until((started + d).into()).await;
+        }
+        None
     }
 
     /// Holds every reply back until `delay` after its request was sent (a
@@ -255,6 +267,34 @@ impl Link {
     /// Drops the stream (the next request opens a new one).
     pub fn reset(&mut self) {
         self.stream = None;
+    }
+}
+
+/// What the reply says, taken `round_trip` after its request was sent.
+fn answer_of(reply: pb::StreamReply, round_trip: Duration) -> Answer {
+    match reply.outcome {
+        Some(pb::stream_reply::Outcome::Response(r)) => match VerifyResponse::try_from(r) {
+            Ok(response) => Answer::Verdicts {
+                response,
+                round_trip,
+            },
+            Err(e) => Answer::Refused {
+                code: "MALFORMED_REPLY".into(),
+                message: e.to_string(),
+            },
+        },
+        Some(pb::stream_reply::Outcome::Error(e)) => Answer::Refused {
+            code: e.code,
+            message: if e.field.is_empty() {
+                e.error
+            } else {
+                format!("{}: {}", e.field, e.error)
+            },
+        },
+        None => Answer::Refused {
+            code: "MALFORMED_REPLY".into(),
+            message: "a reply without outcome".into(),
+        },
     }
 }
 
