@@ -6,10 +6,11 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use reachguard::verify::{ReachableSet, Verdict};
 
-use crate::cell::TrajectoryReport;
+use crate::cell::{SampleRecord, TrajectoryReport};
 
 type Failed = Box<dyn std::error::Error>;
 
@@ -36,6 +37,20 @@ pub fn joints(report: &TrajectoryReport, curtain: f64, path: &Path) -> Result<()
     let root = SVGBackend::new(path, (1100, 760)).into_drawing_area();
     root.fill(&WHITE)?;
     let (top, bottom) = root.split_vertically(460);
+    joints_and_modes(&top, report, t_end)?;
+    person_and_distance(&bottom, s, curtain, t_end)?;
+    root.present()?;
+    Ok(())
+}
+
+/// The top panel of [`joints`]: every joint's position over time on the
+/// background of the modes chosen.
+fn joints_and_modes(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    report: &TrajectoryReport,
+    t_end: f64,
+) -> Result<(), Failed> {
+    let s = &report.sample_trace;
     let (lo, hi) = s
         .iter()
         .flat_map(|x| x.q.iter())
@@ -43,7 +58,7 @@ pub fn joints(report: &TrajectoryReport, curtain: f64, path: &Path) -> Result<()
             (a.min(q), b.max(q))
         });
     let pad = 0.05 * (hi - lo).max(0.1);
-    let mut chart = ChartBuilder::on(&top)
+    let mut chart = ChartBuilder::on(area)
         .caption(
             format!("{} — joints and mode", report.name),
             ("sans-serif", 20),
@@ -89,13 +104,24 @@ pub fn joints(report: &TrajectoryReport, curtain: f64, path: &Path) -> Result<()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()?;
+    Ok(())
+}
 
+/// The bottom panel of [`joints`]: the person's nearest depth along the
+/// curtain normal, the robot–person distance and the curtain at `curtain`,
+/// m.
+fn person_and_distance(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    s: &[SampleRecord],
+    curtain: f64,
+    t_end: f64,
+) -> Result<(), Failed> {
     let dmax = s
         .iter()
         .map(|x| x.person_depth.max(x.distance))
         .fold(curtain, f64::max)
         .min(5.0);
-    let mut chart = ChartBuilder::on(&bottom)
+    let mut chart = ChartBuilder::on(area)
         .caption(
             "person (nearest depth along the curtain normal) and robot–person distance",
             ("sans-serif", 16),
@@ -131,7 +157,6 @@ pub fn joints(report: &TrajectoryReport, curtain: f64, path: &Path) -> Result<()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()?;
-    root.present()?;
     Ok(())
 }
 
