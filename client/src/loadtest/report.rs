@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 use hdrhistogram::Histogram;
 use serde::Serialize;
 
-use super::run::{Load, LoadSettings, Tally};
+use super::settings::{Load, LoadSettings};
+use super::tally::Tally;
 
 /// Percentiles of one histogram, ms.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
