@@ -472,4 +472,63 @@ mod tests {
             assert!(e.contains(field), "{field}: {e}");
         }
     }
+
+    #[test]
+    fn every_part_is_checked_and_the_first_bad_value_in_the_files_order_is_named() {
+        let base = PAPER.to_string();
+        let cases = [
+            (
+                "encoder_resolution = 1e-5",
+                "encoder_resolution = -1e-5",
+                "plant.encoder_resolution:",
+            ),
+            (
+                "parametric_error = 0.0",
+                "parametric_error = 0.5",
+                "plant.parametric_error:",
+            ),
+            (
+                "reset_after = 1.0",
+                "reset_after = -1.0",
+                "cell.reset_after:",
+            ),
+            ("duration = 2.0", "duration = 0.0", "pair[0].duration:"),
+            (
+                "scripts = [\"nobody\", \"reach\"]",
+                "scripts = [\"nobody\", \"dancer\"]",
+                "pair[0].scripts[1]:",
+            ),
+            ("cycle = 0.1", "cycle = 0.0", "run[0].cycle:"),
+            (
+                "candidates = [\"follow\", \"stop\"]",
+                "candidates = [\"follow\"]",
+                "run[0].candidates: must include stop",
+            ),
+            (
+                "factor = 0.95",
+                "factor = 1.5",
+                "run[6].candidates[2].factor:",
+            ),
+            (
+                "restore_step = 0.05",
+                "restore_step = 0.0",
+                "run[6].restore_step:",
+            ),
+        ];
+        for (from, to, field) in cases {
+            assert!(base.contains(from), "{from}");
+            let e = Scenario::from_toml(&base.replacen(from, to, 1), "t")
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with(&format!("t: {field}")), "{field}: {e}");
+        }
+        // a bad run and a bad plant: the plant comes first in the file
+        let both = base.replacen("cycle = 0.1", "cycle = 0.0", 1).replacen(
+            "step = 0.0005",
+            "step = 0.002",
+            1,
+        );
+        let e = Scenario::from_toml(&both, "t").unwrap_err().to_string();
+        assert!(e.starts_with("t: plant.step:"), "{e}");
+    }
 }
