@@ -9,7 +9,8 @@
 //! `d − v_max (t_r + since_interrupted + t)`, is where a person who crossed
 //! the plane at `t_report − t_r` and moved at ≤ `v_max` can be at most.
 
-use crate::geometry::{Capsule, P3};
+use crate::geometry::{P3, min_along};
+use reachguard::robot::Capsule;
 
 /// One curtain and its latch.
 #[derive(Clone, Debug)]
@@ -56,7 +57,7 @@ impl Curtain {
     pub fn observe(&mut self, t: f64, body: &[Capsule]) {
         let nearest = body
             .iter()
-            .map(|c| c.min_along(self.normal))
+            .map(|c| min_along(c, self.normal))
             .fold(f64::INFINITY, f64::min);
         let interrupted = nearest <= self.offset;
         if interrupted {

@@ -1,20 +1,10 @@
 //! Distances between capsules (a segment swept by a ball): the true robot's
-//! links against the true person's body parts.
+//! links against the true person's body parts, all in the base frame.
+
+use reachguard::robot::Capsule;
 
 /// A point or vector in the base frame, m.
 pub type P3 = [f64; 3];
-
-/// A capsule in the base frame: the segment `a`–`b` swept by a ball of
-/// `radius` (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Capsule {
-    /// First end, m.
-    pub a: P3,
-    /// Second end, m.
-    pub b: P3,
-    /// Radius, m.
-    pub radius: f64,
-}
 
 fn sub(a: P3, b: P3) -> P3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -77,22 +67,20 @@ pub fn segment_distance(p1: P3, q1: P3, p2: P3, q2: P3) -> f64 {
     dot(d, d).sqrt()
 }
 
-impl Capsule {
-    /// The signed distance between the two capsules' surfaces (m): negative
-    /// when they overlap.
-    pub fn distance(&self, other: &Capsule) -> f64 {
-        segment_distance(self.a, self.b, other.a, other.b) - self.radius - other.radius
-    }
+/// The signed distance between the surfaces of two capsules (m): negative
+/// when they overlap.
+pub fn capsule_distance(a: &Capsule, b: &Capsule) -> f64 {
+    segment_distance(a.a, a.b, b.a, b.b) - a.radius - b.radius
+}
 
-    /// The least value of `nᵀx` over the capsule (`n` a unit vector).
-    pub fn min_along(&self, n: P3) -> f64 {
-        dot(n, self.a).min(dot(n, self.b)) - self.radius
-    }
+/// The least value of `nᵀx` over the capsule `c` (`n` a unit vector), m.
+pub fn min_along(c: &Capsule, n: P3) -> f64 {
+    dot(n, c.a).min(dot(n, c.b)) - c.radius
+}
 
-    /// The greatest value of `nᵀx` over the capsule (`n` a unit vector).
-    pub fn max_along(&self, n: P3) -> f64 {
-        dot(n, self.a).max(dot(n, self.b)) + self.radius
-    }
+/// The greatest value of `nᵀx` over the capsule `c` (`n` a unit vector), m.
+pub fn max_along(c: &Capsule, n: P3) -> f64 {
+    dot(n, c.a).max(dot(n, c.b)) + c.radius
 }
 
 #[cfg(test)]
@@ -150,8 +138,8 @@ mod tests {
             b: [0.5, 1.0, 0.5],
             radius: 0.2,
         };
-        assert!((a.distance(&b) - 0.2).abs() < 1e-12);
-        assert!((b.min_along([1.0, 0.0, 0.0]) - 0.3).abs() < 1e-12);
-        assert!((a.max_along([0.0, 0.0, 1.0]) - 1.1).abs() < 1e-12);
+        assert!((capsule_distance(&a, &b) - 0.2).abs() < 1e-12);
+        assert!((min_along(&b, [1.0, 0.0, 0.0]) - 0.3).abs() < 1e-12);
+        assert!((max_along(&a, [0.0, 0.0, 1.0]) - 1.1).abs() < 1e-12);
     }
 }

@@ -11,7 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::{Capsule, P3};
+use crate::geometry::P3;
+use reachguard::robot::Capsule;
 
 /// Height of the shoulder joint, m.
 pub const SHOULDER_Z: f64 = 1.35;
@@ -190,6 +191,7 @@ pub fn body(pose: &Keyframe, lateral: f64, normal: P3) -> [Capsule; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::min_along;
 
     fn script(frames: &[(f64, f64, f64, f64)]) -> Script {
         Script {
@@ -243,7 +245,7 @@ mod tests {
         // the hand's surface is the body's nearest point to the robot
         let nearest = b
             .iter()
-            .map(|c| c.min_along([1.0, 0.0, 0.0]))
+            .map(|c| min_along(c, [1.0, 0.0, 0.0]))
             .fold(f64::INFINITY, f64::min);
         assert!(
             (nearest - (1.0 - 0.4 - ARM_RADIUS)).abs() < 1e-12,

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::person::Script;
-use reachguard::sim::{Disturbance, Noise};
+use reachguard::sim::{DisturbanceKind, Noise};
 
 /// The built-in scenario: the paper's Table I set-up.
 pub const PAPER: &str = include_str!("../../config/scenarios/paper.toml");
@@ -39,7 +39,7 @@ pub struct Scenario {
 #[serde(deny_unknown_fields)]
 pub struct PlantSettings {
     /// The disturbance torque inside `τ_ME`.
-    pub disturbance: Disturbance,
+    pub disturbance: DisturbanceKind,
     /// The measurement noise inside `controller.measurement_error`.
     pub noise: Noise,
     /// Encoder resolution, rad (0: none); at most twice the measurement error.

@@ -34,5 +34,5 @@ pub use error_dynamics::{
 };
 pub use expm::{ExpmError, Taylor};
 pub use sampled::{
-    Disturbance, DynamicsSlopes, ErrorEnvelope, MotionBounds, SampledControl, SampledError,
+    DisturbanceBound, DynamicsSlopes, ErrorEnvelope, MotionBounds, SampledControl, SampledError,
 };

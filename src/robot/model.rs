@@ -78,14 +78,16 @@ pub struct JointLimits {
     pub tau_max: f64,
 }
 
-/// One collision body of a link: the segment `a–b` in the link's frame
-/// inflated by `radius` (a capsule), m. A link's volume is the union of its
-/// capsules.
-#[derive(Clone, Debug, PartialEq)]
+/// A capsule: the segment `a–b` inflated by `radius` (a ball swept along
+/// it), m. As a collision body of a link (`Link::collision`) it is in the
+/// link's frame and the link's volume is the union of its capsules; the
+/// simulator also places capsules in the base frame (the true robot's links,
+/// a person's body parts).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Capsule {
-    /// First end of the segment, link frame, m.
+    /// First end of the segment, m (the link's frame for a link's capsule).
     pub a: [f64; 3],
-    /// Second end of the segment, link frame, m.
+    /// Second end of the segment, m (in the same frame as `a`).
     pub b: [f64; 3],
     /// Radius, m.
     pub radius: f64,

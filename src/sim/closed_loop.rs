@@ -26,7 +26,7 @@
 
 use nalgebra::DMatrix;
 
-use super::disturbance::{Disturbance, DisturbanceSource};
+use super::disturbance::{DisturbanceKind, DisturbanceSource};
 use super::drive::{Drive, desired_at};
 use super::plant::Plant;
 use super::rng::Rng;
@@ -148,7 +148,7 @@ impl ClosedLoop {
     pub fn new(
         plant: Plant,
         drive: Drive,
-        disturbance: Disturbance,
+        disturbance: DisturbanceKind,
         mut randomness: Randomness,
         schedule: Schedule,
     ) -> Self {

@@ -13,7 +13,7 @@ use super::rng::Rng;
 /// How the disturbance torque `d(t) ∈ [−τ_ME, τ_ME]` behaves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Disturbance {
+pub enum DisturbanceKind {
     /// None: `d = 0`.
     Zero,
     /// A constant, random corner or interior value.
@@ -31,20 +31,20 @@ pub enum Disturbance {
     AccelerationWorst,
 }
 
-/// Every kind that moves the plant (all but [`Disturbance::Zero`]).
-pub const DISTURBANCES: [Disturbance; 5] = [
-    Disturbance::Constant,
-    Disturbance::Switching,
-    Disturbance::BangBang,
-    Disturbance::Square,
-    Disturbance::AccelerationWorst,
+/// Every kind that moves the plant (all but [`DisturbanceKind::Zero`]).
+pub const DISTURBANCES: [DisturbanceKind; 5] = [
+    DisturbanceKind::Constant,
+    DisturbanceKind::Switching,
+    DisturbanceKind::BangBang,
+    DisturbanceKind::Square,
+    DisturbanceKind::AccelerationWorst,
 ];
 
-/// One realisation of a [`Disturbance`]: its random choices and switching
+/// One realisation of a [`DisturbanceKind`]: its random choices and switching
 /// state.
 #[derive(Clone, Debug)]
 pub struct DisturbanceSource {
-    kind: Disturbance,
+    kind: DisturbanceKind,
     /// `τ_ME` per joint, N·m.
     bound: Vec<f64>,
     value: Vec<f64>,
@@ -59,7 +59,7 @@ pub struct DisturbanceSource {
 impl DisturbanceSource {
     /// A realisation of `kind` within `±bound` (N·m per joint), its random
     /// choices drawn from `rng`.
-    pub fn new(kind: Disturbance, bound: &[f64], rng: &mut Rng) -> Self {
+    pub fn new(kind: DisturbanceKind, bound: &[f64], rng: &mut Rng) -> Self {
         let pick = |rng: &mut Rng, t: f64| match rng.next_u64() % 3 {
             0 => t,
             1 => -t,
@@ -79,7 +79,7 @@ impl DisturbanceSource {
     }
 
     /// The kind.
-    pub fn kind(&self) -> Disturbance {
+    pub fn kind(&self) -> DisturbanceKind {
         self.kind
     }
 
@@ -87,7 +87,7 @@ impl DisturbanceSource {
     /// integration steps only, so that the piecewise kinds stay constant
     /// within a step.
     pub fn advance(&mut self, t: f64, rng: &mut Rng) {
-        if let Disturbance::Switching = self.kind {
+        if let DisturbanceKind::Switching = self.kind {
             while t >= self.next_switch {
                 for (v, &m) in self.value.iter_mut().zip(&self.bound) {
                     *v = if rng.unit() < 0.5 { m } else { -m };
@@ -99,27 +99,29 @@ impl DisturbanceSource {
 
     /// The disturbance (N·m) over the step starting at `t` (s) with tracking
     /// error velocity `ed = q̇_des − q̇` (rad/s); `hinv()` gives `H⁻¹` at the
-    /// true state (called only by [`Disturbance::AccelerationWorst`]).
+    /// true state (called only by [`DisturbanceKind::AccelerationWorst`]).
     /// Every entry of `out` is within `±τ_ME`.
     pub fn value(&self, t: f64, hinv: impl FnOnce() -> DMatrix<f64>, ed: &[f64], out: &mut [f64]) {
         let n = out.len();
         let tau_me = &self.bound;
         match self.kind {
-            Disturbance::Zero => out.fill(0.0),
-            Disturbance::Constant | Disturbance::Switching => out.copy_from_slice(&self.value),
-            Disturbance::BangBang => {
+            DisturbanceKind::Zero => out.fill(0.0),
+            DisturbanceKind::Constant | DisturbanceKind::Switching => {
+                out.copy_from_slice(&self.value)
+            }
+            DisturbanceKind::BangBang => {
                 for j in 0..n {
                     let s = if ed[j] >= 0.0 { 1.0 } else { -1.0 };
                     out[j] = self.sign * s * tau_me[j];
                 }
             }
-            Disturbance::Square => {
+            DisturbanceKind::Square => {
                 for j in 0..n {
                     let s = (std::f64::consts::TAU * self.freq[j] * t + self.phase[j]).sin();
                     out[j] = if s >= 0.0 { tau_me[j] } else { -tau_me[j] };
                 }
             }
-            Disturbance::AccelerationWorst => {
+            DisturbanceKind::AccelerationWorst => {
                 let hinv = hinv();
                 let j = self.joint;
                 // ë_j = … − (H⁻¹ d)_j: push the error outward (or one way)
@@ -146,7 +148,7 @@ mod tests {
         let bound = [0.09, 0.1, 0.08, 0.02, 0.02, 0.02];
         let mut rng = Rng::new(3);
         let hinv = || DMatrix::from_fn(6, 6, |i, j| (i as f64 - j as f64).sin());
-        for kind in DISTURBANCES.into_iter().chain([Disturbance::Zero]) {
+        for kind in DISTURBANCES.into_iter().chain([DisturbanceKind::Zero]) {
             let mut d = DisturbanceSource::new(kind, &bound, &mut rng);
             let mut out = [0.0; 6];
             let mut reached = [0.0f64; 6];
@@ -160,7 +162,7 @@ mod tests {
                     reached[j] = reached[j].max(out[j].abs());
                 }
             }
-            if kind != Disturbance::Zero && kind != Disturbance::Constant {
+            if kind != DisturbanceKind::Zero && kind != DisturbanceKind::Constant {
                 // the bang-bang kinds sit on the bound
                 assert!(reached.iter().zip(&bound).all(|(r, b)| r == b), "{kind:?}");
             }

@@ -6,7 +6,7 @@
 //! * `plant.rs` — the true robot ([`Plant`], RK4 on the rigid-body dynamics,
 //!   optionally with parametric model error: [`perturbed`]);
 //! * `disturbance.rs` — the disturbance torque inside `τ_ME`
-//!   ([`Disturbance`], [`DisturbanceSource`]);
+//!   ([`DisturbanceKind`], [`DisturbanceSource`]);
 //! * `drive.rs` — the low-level drive that samples, measures and holds
 //!   ([`Drive`], [`Sensor`], [`Noise`]);
 //! * `closed_loop.rs` — the minor-cycle loop of plant, drive, disturbance and
@@ -21,7 +21,7 @@ mod plant;
 mod rng;
 
 pub use closed_loop::{ClosedLoop, Randomness, Schedule, StepPoint};
-pub use disturbance::{DISTURBANCES, Disturbance, DisturbanceSource};
+pub use disturbance::{DISTURBANCES, DisturbanceKind, DisturbanceSource};
 pub use drive::{Drive, Noise, Sensor, SensorError, desired_at};
 pub use plant::{Plant, perturbed};
 pub use rng::Rng;

@@ -4,7 +4,9 @@
 //! * `wire` — the request and response of the wire contract (serde);
 //! * `validate` — every field checked, errors name their path;
 //! * `config` — time step, horizon, braking grid, defaults;
-//! * `disturbance` — a table-free sound bound of `W = H⁻¹ τ_ME`.
+//! * `dynamics_bounds` — what the verifier knows of the dynamics over the
+//!   joint limits (`W`, `|H⁻¹|`, slopes), from the cell table or the
+//!   table-free rotor bound of `W = H⁻¹ τ_ME`.
 //!
 //! The flow (`docs/design.md` §4), one room per step:
 //! * `verifier` — [`Verifier`]: built once, shared by every request; its
@@ -26,7 +28,7 @@
 
 mod candidate;
 mod config;
-mod disturbance;
+mod dynamics_bounds;
 mod error_bounds;
 mod intervals;
 mod joins;
@@ -40,7 +42,7 @@ mod verifier;
 mod wire;
 
 pub use config::{BrakingConfig, ConfigError, FloorConfig, MIN_V_MAX_FLOOR, VerifierConfig};
-pub use disturbance::{DynamicsBounds, rotor_disturbance_bound};
+pub use dynamics_bounds::{DynamicsBounds, rotor_disturbance_bound};
 pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};
 pub(crate) use wire::error_field;

@@ -20,7 +20,7 @@ use reachguard::zonotope::Zonotope;
 
 // re-exported for the tests that use them (not every test binary does)
 #[allow(unused_imports)]
-pub use reachguard::sim::{DISTURBANCES, Disturbance, Noise, desired_at};
+pub use reachguard::sim::{DISTURBANCES, DisturbanceKind, Noise, desired_at};
 
 use super::Rng;
 
@@ -42,7 +42,7 @@ pub struct Run<'a> {
     pub qd0: &'a [f64],
     /// The controller's integral `∫e` at t = 0 (PID).
     pub integral0: Vec<f64>,
-    pub disturbance: Disturbance,
+    pub disturbance: DisturbanceKind,
     pub noise: Noise,
     /// Largest RK4 step, s.
     pub h: f64,
@@ -93,7 +93,7 @@ pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
 
 /// What an escape check found.
 #[derive(Default, Debug)]
-pub struct Tally {
+pub struct EscapeTally {
     pub runs: usize,
     pub points: usize,
     pub escapes: usize,
@@ -101,7 +101,7 @@ pub struct Tally {
     pub first: Vec<String>,
 }
 
-impl Tally {
+impl EscapeTally {
     pub fn escape(&mut self, what: &'static str, detail: String) {
         self.escapes += 1;
         *self.escapes_by.entry(what).or_default() += 1;
@@ -110,7 +110,7 @@ impl Tally {
         }
     }
 
-    pub fn merge(&mut self, o: Tally, label: &str) {
+    pub fn merge(&mut self, o: EscapeTally, label: &str) {
         self.runs += o.runs;
         self.points += o.points;
         self.escapes += o.escapes;
@@ -306,7 +306,7 @@ pub fn check_sample(
     s: &Sample,
     points: Option<&LinkPoints>,
     human: Option<&HumanCheck>,
-    tally: &mut Tally,
+    tally: &mut EscapeTally,
 ) {
     let holders: Vec<usize> = c
         .sets

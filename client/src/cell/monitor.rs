@@ -12,9 +12,10 @@ use reachguard::sim::{ClosedLoop, StepPoint};
 use super::report::{SampleRecord, TrajectoryReport};
 use super::trajectory::Inputs;
 use crate::curtain::Curtain;
-use crate::geometry::Capsule;
+use crate::geometry::{capsule_distance, min_along};
 use crate::person::body;
 use crate::planner::at_rest;
+use reachguard::robot::Capsule;
 
 /// What the monitor keeps between steps.
 pub(super) struct Monitor {
@@ -100,7 +101,7 @@ impl Monitor {
                     radius: cap.radius,
                 };
                 for part in &person {
-                    dmin = dmin.min(robot.distance(part));
+                    dmin = dmin.min(capsule_distance(&robot, part));
                 }
             }
         }
@@ -128,7 +129,7 @@ impl Monitor {
         }
         let depth = person
             .iter()
-            .map(|c| c.min_along(self.normal))
+            .map(|c| min_along(c, self.normal))
             .fold(f64::INFINITY, f64::min);
         (dmin, depth)
     }

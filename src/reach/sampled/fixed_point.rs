@@ -15,7 +15,7 @@ const ROUND_UP: f64 = 1.0 + 1e-9;
 
 /// The result of [`SampledControl::disturbance`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct Disturbance {
+pub struct DisturbanceBound {
     /// `W_j`, rad/s² (certified: the a priori bounds it rests on are confirmed
     /// by the sets computed with it).
     pub w: Vec<f64>,
@@ -213,7 +213,7 @@ impl SampledControl {
         motion: &MotionBounds,
         env: &[ErrorEnvelope],
         floor: Option<&[f64]>,
-    ) -> Result<Disturbance, SampledError> {
+    ) -> Result<DisturbanceBound, SampledError> {
         let n = self.dof();
         let mut cap = self.initial_cap(floor);
         for _ in 0..8 {
@@ -234,7 +234,7 @@ impl SampledControl {
             let (mut w_chk, we_chk, nu_noise) = self.step(motion, env, &fixed, &w_star, &we_star);
             clamp_to_floor(&mut w_chk, floor);
             if (0..n).all(|j| w_chk[j] <= w_star[j] && we_chk[j] <= we_star[j]) {
-                return Ok(Disturbance {
+                return Ok(DisturbanceBound {
                     w: w_star[..n].to_vec(),
                     nu_noise: nu_noise[..n].to_vec(),
                 });

@@ -37,7 +37,7 @@
 //!   [`ErrorEnvelope`]s the a priori bounds of the fixed point rest on;
 //! * `control` — [`SampledControl`], the controller model of one robot;
 //! * `fixed_point` — the bound map and its certified fixed point
-//!   ([`SampledControl::disturbance`], [`Disturbance`], [`SampledError`]).
+//!   ([`SampledControl::disturbance`], [`DisturbanceBound`], [`SampledError`]).
 
 // Index loops mirror the formulas (joints, directions, components).
 #![allow(clippy::needless_range_loop)]
@@ -50,7 +50,7 @@ mod slopes;
 
 pub use a_priori::{ErrorEnvelope, MotionBounds};
 pub use control::SampledControl;
-pub use fixed_point::{Disturbance, SampledError};
+pub use fixed_point::{DisturbanceBound, SampledError};
 pub use slopes::DynamicsSlopes;
 
 #[cfg(test)]

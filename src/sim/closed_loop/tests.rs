@@ -20,7 +20,7 @@ fn exact_loop(ts: f64, desired: Trajectory, schedule: Schedule) -> ClosedLoop {
     let drive = Drive::new(model.clone(), Sensor::exact(6), desired, 0.0);
     let plant = Plant::new(model, &A, &[0.05; 6]);
     let randomness = Randomness::Shared(Rng::new(1));
-    ClosedLoop::new(plant, drive, Disturbance::Zero, randomness, schedule)
+    ClosedLoop::new(plant, drive, DisturbanceKind::Zero, randomness, schedule)
 }
 
 #[test]

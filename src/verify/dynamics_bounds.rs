@@ -1,4 +1,5 @@
-//! A cell-table-free bound on the disturbance `W = H⁻¹(Q_limits)·τ_ME` of the
+//! What the verifier knows of the dynamics (`DynamicsBounds`), and a
+//! cell-table-free bound on the disturbance `W = H⁻¹(Q_limits)·τ_ME` of the
 //! error dynamics (paper eq. 4).
 //!
 //! `H(q) = H_rigid(q) + diag(Jm G²)` with `H_rigid ⪰ 0`, so by Weyl's
