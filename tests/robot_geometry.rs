@@ -137,16 +137,8 @@ fn the_upper_arm_beside_the_dh_line_is_not_ignored() {
         state_uncertainty: None,
         committed: rest(0.1),
         candidates: vec![
-            Candidate {
-                name: "follow".into(),
-                trajectory: Some(rest(0.1)),
-                stop: false,
-            },
-            Candidate {
-                name: "stop".into(),
-                trajectory: None,
-                stop: true,
-            },
+            Candidate::follow("follow", rest(0.1)),
+            Candidate::stop("stop"),
         ],
         human: Human {
             light_curtains: vec![LightCurtain {

@@ -20,8 +20,8 @@ use std::sync::{Arc, Mutex};
 
 use common::Rng;
 use common::plant::{
-    Checked, DISTURBANCES, HumanCheck, LinkPoints, Noise, Run, Tally, check_sample, normalised,
-    simulate,
+    Checked, DISTURBANCES, EscapeTally, HumanCheck, LinkPoints, Noise, Run, check_sample,
+    normalised, simulate,
 };
 use common::scenario::master;
 use rayon::prelude::*;
@@ -189,18 +189,7 @@ fn random_request_with(model: &RobotModel, rng: &mut Rng, off_grid: bool) -> Ver
             qd: floor.qd.iter().map(|x| x * uqd).collect(),
         }),
         committed,
-        candidates: vec![
-            Candidate {
-                name: "follow".into(),
-                trajectory: Some(follow),
-                stop: false,
-            },
-            Candidate {
-                name: "stop".into(),
-                trajectory: None,
-                stop: true,
-            },
-        ],
+        candidates: vec![Candidate::follow("follow", follow), Candidate::stop("stop")],
         human: Human {
             light_curtains: curtains,
             v_max: (rng.unit() < 0.5).then_some(2.0),
@@ -225,7 +214,7 @@ fn desired(req: &VerifyRequest, ci: usize, stop: Option<&Trajectory>) -> Traject
 /// Counts of what a Monte Carlo campaign saw.
 #[derive(Default)]
 struct Campaign {
-    tally: Tally,
+    tally: EscapeTally,
     verdicts: [usize; 2],
     reasons: std::collections::BTreeMap<String, usize>,
     clearance_checks: usize,
@@ -307,7 +296,7 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
                         h: 5e-4,
                         t_end,
                     };
-                    let mut tally = Tally::default();
+                    let mut tally = EscapeTally::default();
                     let mut data = Data::<f64>::new(&model);
                     let mut step = 0usize;
                     let mut clearance_checks = 0;

@@ -7,26 +7,17 @@ use reachguard::verify::{Candidate, Human, LightCurtain, Options, MeasuredState,
 
 pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> VerifyRequest {
     let s = m.state_at(t0).unwrap();
-    let mut candidates = vec![Candidate {
-        name: "follow".into(),
-        trajectory: Some(m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap()),
-        stop: false,
-    }];
+    let mut candidates = vec![Candidate::follow(
+        "follow",
+        m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap(),
+    )];
     if four {
         for (name, speed) in [("reduce75", 0.75), ("reduce50", 0.5)] {
             let r = reduce_speed(m, PathState::nominal(t0 + cycle), speed, cycle).unwrap();
-            candidates.push(Candidate {
-                name: name.into(),
-                trajectory: Some(r.trajectory),
-                stop: false,
-            });
+            candidates.push(Candidate::follow(name, r.trajectory));
         }
     }
-    candidates.push(Candidate {
-        name: "stop".into(),
-        trajectory: None,
-        stop: true,
-    });
+    candidates.push(Candidate::stop("stop"));
     VerifyRequest {
         state: MeasuredState {
             q: s.q.clone(),

@@ -43,6 +43,27 @@ pub struct Candidate {
     pub stop: bool,
 }
 
+impl Candidate {
+    /// A candidate that moves along `trajectory` (starting where `committed`
+    /// ends), named `name` in its verdict.
+    pub fn follow(name: impl Into<String>, trajectory: Trajectory) -> Self {
+        Candidate {
+            name: name.into(),
+            trajectory: Some(trajectory),
+            stop: false,
+        }
+    }
+
+    /// A stop candidate named `name`: brake from the end of `committed`.
+    pub fn stop(name: impl Into<String>) -> Self {
+        Candidate {
+            name: name.into(),
+            trajectory: None,
+            stop: true,
+        }
+    }
+}
+
 /// One light curtain.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]

@@ -31,18 +31,7 @@ pub fn request_along(
         },
         state_uncertainty: None,
         committed,
-        candidates: vec![
-            Candidate {
-                name: "follow".into(),
-                trajectory: Some(follow),
-                stop: false,
-            },
-            Candidate {
-                name: "stop".into(),
-                trajectory: None,
-                stop: true,
-            },
-        ],
+        candidates: vec![Candidate::follow("follow", follow), Candidate::stop("stop")],
         human: Human {
             light_curtains: curtains,
             v_max: Some(2.0),

@@ -1,5 +1,5 @@
 //! Asking the service (paper Sec. V-A, "computed only when needed";
-//! `docs/design.md` §6, step 3): the request of a cycle's proposals from the
+//! step 3 of the loop in `mod.rs`): the request of a cycle's proposals from the
 //! measured state, the committed motion and the latched curtains
 //! ([`request`]), and [`decide`] — all proposals in one request, or one
 //! request per proposal until one is safe, within the cycle's budget — into a
@@ -70,10 +70,9 @@ pub(super) fn request(
         committed: committed.clone(),
         candidates: proposals
             .iter()
-            .map(|p| Candidate {
-                name: p.name.clone(),
-                trajectory: p.trajectory.clone(),
-                stop: p.trajectory.is_none(),
+            .map(|p| match &p.trajectory {
+                Some(trajectory) => Candidate::follow(p.name.clone(), trajectory.clone()),
+                None => Candidate::stop(p.name.clone()),
             })
             .collect(),
         human: human.clone(),
