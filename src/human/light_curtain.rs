@@ -126,11 +126,6 @@ impl LightCurtains {
         (Interval::point(c.offset) - reach * Interval::point(norm(&c.normal).hi())).lo()
     }
 
-    /// An upper bound of `|n|`, for support functions of non-exactly-unit normals.
-    pub fn normal_norm(c: &LightCurtain) -> f64 {
-        norm(&c.normal).hi()
-    }
-
     /// The clearance over a time interval ending at `t_end` (s), m: the least
     /// `(d' − h(n))/|n|` over the curtains, given `support(n, |n|)` — an upper
     /// bound of the robot's support along `n`. A sound lower bound of the true

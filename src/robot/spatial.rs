@@ -61,16 +61,6 @@ pub fn mat_vec<S: Scalar>(m: &M3<S>, v: V3<S>) -> V3<S> {
     [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
 }
 
-/// `Mᵀ v`.
-#[inline(always)]
-pub fn mat_t_vec<S: Scalar>(m: &M3<S>, v: V3<S>) -> V3<S> {
-    [
-        m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
-        m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
-        m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2],
-    ]
-}
-
 /// `A B`.
 #[inline]
 pub fn mat_mul<S: Scalar>(a: &M3<S>, b: &M3<S>) -> M3<S> {

@@ -41,7 +41,7 @@ use rayon::prelude::*;
 
 use super::candidate::CandidateCheck;
 use super::config::VerifierConfig;
-use super::disturbance::DynamicsBounds;
+use super::dynamics_bounds::DynamicsBounds;
 use super::request::Request;
 use super::validate::{ValidationError, validate};
 use super::wire::{VerifyRequest, VerifyResponse};
@@ -220,11 +220,6 @@ impl Verifier {
     /// rad/s² (each request's bound adds the sampled-data deviations).
     pub fn disturbance(&self) -> Vec<f64> {
         self.sampled.model_error_bound()
-    }
-
-    /// The sampled-data controller model.
-    pub fn sampled_control(&self) -> &SampledControl {
-        &self.sampled
     }
 
     /// Verifies every candidate of `req`.

@@ -11,9 +11,7 @@ use std::fmt;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 
-use super::sound::{
-    Slack, absorb_box, add_iv, add_up, diff_iv, dot_iv, dot_point_iv, mid_rad, sub_down,
-};
+use super::sound::{Slack, absorb_box, add_iv, add_up, dot_iv, mid_rad, sub_down};
 use crate::interval::Interval;
 
 /// Why a zonotope could not be built or an operation has no representable result.
@@ -217,12 +215,6 @@ impl<const D: usize> Zonotope<D> {
         &self.generators
     }
 
-    /// Center and generators, consuming the zonotope.
-    #[inline]
-    pub fn into_parts(self) -> (SVector<f64, D>, Vec<SVector<f64, D>>) {
-        (self.center, self.generators)
-    }
-
     /// The dimension `D`.
     #[inline]
     pub fn dim(&self) -> usize {
@@ -242,19 +234,6 @@ impl<const D: usize> Zonotope<D> {
             0.0
         } else {
             self.generators.len() as f64 / D as f64
-        }
-    }
-
-    /// The same set without the generators that are exactly zero.
-    pub fn without_zero_generators(&self) -> Self {
-        Zonotope {
-            center: self.center,
-            generators: self
-                .generators
-                .iter()
-                .filter(|g| g.iter().any(|&v| v != 0.0))
-                .copied()
-                .collect(),
         }
     }
 
@@ -363,23 +342,6 @@ impl<const D: usize> Zonotope<D> {
             }
         }
         v
-    }
-
-    /// Whether direction `d` proves that `p` lies outside `Z`: `dᵀp` exceeds
-    /// `h_Z(d)` or falls below `-h_Z(-d)`, both evaluated with outward rounding.
-    /// `true` is a proof; `false` says nothing (this is the separating-hyperplane
-    /// test in one direction, valid in any dimension).
-    pub fn excludes_point_along(&self, p: &SVector<f64, D>, d: &SVector<f64, D>) -> bool {
-        if !all_finite(p) || !all_finite(d) {
-            return false;
-        }
-        let offset: SVector<Interval, D> = SVector::from_fn(|k, _| diff_iv(p[k], self.center[k]));
-        let t = dot_point_iv(d.iter().copied().zip(offset.iter().copied()));
-        let mut h = Interval::ZERO;
-        for g in &self.generators {
-            h = add_iv(h, dot_iv(d.iter().copied().zip(g.iter().copied())).abs());
-        }
-        t.mig() > h.hi()
     }
 }
 
