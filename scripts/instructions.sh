@@ -3,7 +3,8 @@
 # benches/verify.rs: callgrind over N calls minus 0 calls on one thread, so the
 # set-up (the cell table, the verifier) is subtracted. This VM has no hardware
 # counters and a noisy wall clock; instruction counts are what to compare
-# between two builds (BENCHMARKS.md, "Speed step 2").
+# between two builds (docs/performance-log.md, "Speed step 2"; the method in
+# BENCHMARKS.md, "What is measured and how").
 #
 #   scripts/instructions.sh verify_4_candidates_near [N=20] [BIN]
 #

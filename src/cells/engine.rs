@@ -5,7 +5,7 @@
 //! online. In Rust one interval RNEA over the box costs some microseconds,
 //! and it is evaluated over the actual box instead of whole cells, so it is
 //! usually tighter; the table is faster and its width does not grow with the
-//! box. Both are benchmarked and compared (`BENCHMARKS.md`, "Cell table").
+//! box. Both are benchmarked and compared (`docs/performance-log.md`, "Cell table").
 
 use std::sync::Arc;
 

@@ -18,7 +18,8 @@
 //! at the joins of a trajectory, a candidate starting where `committed`
 //! ends, a candidate with neither trajectory nor stop, a unit curtain normal,
 //! a PID robot's required `state.integral` — are the service's to check and
-//! are named in the README and `docs/contract.md`.
+//! are named in `docs/operations.md` ("The OpenAPI document") and
+//! `docs/contract.md` §7a.
 //!
 //! Conventions: all units SI (rad, rad/s, rad/s², N·m, m, s, kg·m²); times in
 //! a verify request are relative to `t_k`.

@@ -1,5 +1,5 @@
 //! The cell controller's state and its plan of a major cycle (paper Sec. V-A;
-//! `docs/design.md` §6, steps 1–3): the last verified path, from which the
+//! steps 1–3 of the loop in `mod.rs`): the last verified path, from which the
 //! committed motion `[t_k, t_k + Δ]` is cut ([`split`]); the master, replanned
 //! from rest towards the goal; where the committed motion ends on it; and the
 //! proposals from there. Asking is in `ask.rs`, switching in `switch.rs`, the

@@ -1,4 +1,4 @@
-//! Step 5 of a major cycle (paper Sec. II; `docs/design.md` §6 and §7,
+//! The switch of step 4 of the loop in `mod.rs` (paper Sec. II; `docs/design.md` §7,
 //! assumption 10): at `t_next = t_k + Δ` the cell switches to the chosen
 //! candidate followed by its verified stop — only if a safe answer with its
 //! stop arrived in time — or the last verified path, which ends stationary,

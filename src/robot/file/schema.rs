@@ -1,6 +1,6 @@
 //! The robot file's schema as serde reads it (`config/robots/puma560.toml`
 //! documents every key): unknown keys are rejected, nothing is checked yet
-//! (`validate.rs` and `link.rs` do).
+//! (`load.rs`, `link.rs` and `controller.rs` do, through `check.rs`).
 
 use serde::Deserialize;
 
