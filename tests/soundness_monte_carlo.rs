@@ -29,6 +29,7 @@ use reachguard::cells::TorqueEngine;
 use reachguard::interval::Interval;
 use reachguard::reach::{CartesianModel, Linearization};
 use reachguard::robot::{Data, PUMA560_TOML, RobotModel};
+use reachguard::sim::DriveTiming;
 use reachguard::trajectory::Trajectory;
 use reachguard::verify::{
     Candidate, DynamicsBounds, Human, LightCurtain, MeasuredState, Options, StateUncertainty,
@@ -223,8 +224,20 @@ struct Campaign {
 /// Runs `scenarios` random requests per variant and `runs` simulations per
 /// verdict; link points and the clearance every fourth step point.
 fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
+    monte_carlo_of(&VARIANTS, DriveTiming::default(), seed, scenarios, runs)
+}
+
+/// [`monte_carlo`] over `variants`, the simulated drive sampling and
+/// applying on `timing` while the verifier assumes the default.
+fn monte_carlo_of(
+    variants: &[Variant],
+    timing: DriveTiming,
+    seed: u64,
+    scenarios: usize,
+    runs: usize,
+) -> Campaign {
     let total = Mutex::new(Campaign::default());
-    for (vi, &variant) in VARIANTS.iter().enumerate() {
+    for (vi, &variant) in variants.iter().enumerate() {
         let v = verifier(variant);
         let model = v.model().clone();
         let cfg = v.config().clone();
@@ -295,6 +308,7 @@ fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
                         noise,
                         h: 5e-4,
                         t_end,
+                        timing,
                     };
                     let mut tally = EscapeTally::default();
                     let mut data = Data::<f64>::new(&model);
@@ -362,6 +376,54 @@ fn sampled_plant_stays_inside_the_verified_sets() {
         "both kinds of verdict are exercised"
     );
     assert!(c.clearance_checks > 0, "the clearance is exercised");
+}
+
+/// Mutation checks of the drive's timing (issue #26): the verifier assumes
+/// samples at `t_k + i·T_s`, each torque applied at its own sample. A drive
+/// whose samples fall 2 ms later, or that applies each torque one sample
+/// after its measurement, breaks that assumption, and the sampled plant must
+/// then leave the sets somewhere — else these Monte Carlo runs could not see
+/// the assumption at all. The same campaign with the timing the verifier
+/// assumes is the control: no escape. (Until the robot file and the request
+/// state the drive's timing, these escapes are what an undeclared drive
+/// does; once they do, the verifier told the truth must show none.)
+#[test]
+fn a_drive_off_the_assumed_timing_leaves_the_sets() {
+    let variants = [Variant::Pd4ms, Variant::Pid4ms];
+    let (scenarios, runs) = (4, 24);
+    let control = monte_carlo_of(&variants, DriveTiming::default(), 0xD21E, scenarios, runs);
+    assert_eq!(
+        control.tally.escapes, 0,
+        "escapes: {:#?}",
+        control.tally.first
+    );
+    for (what, timing) in [
+        (
+            "samples 2 ms after t_k",
+            DriveTiming {
+                phase: 0.002,
+                delay: 0,
+            },
+        ),
+        (
+            "one sample of delay",
+            DriveTiming {
+                phase: 0.0,
+                delay: 1,
+            },
+        ),
+    ] {
+        let c = monte_carlo_of(&variants, timing, 0xD21E, scenarios, runs);
+        eprintln!(
+            "{what}: {} escapes in {} points {:?}",
+            c.tally.escapes, c.tally.points, c.tally.escapes_by
+        );
+        assert!(
+            c.tally.escapes > 0,
+            "{what}: no escape in {} points — the Monte Carlo cannot see this assumption",
+            c.tally.points
+        );
+    }
 }
 
 #[test]
@@ -478,6 +540,7 @@ fn tightness_report() {
                     noise: [Noise::Uniform, Noise::Corners, Noise::Adversarial][run % 3],
                     h: 5e-4,
                     t_end,
+                    timing: DriveTiming::default(),
                 };
                 simulate(&sim, rng, |s| {
                     let frames =

@@ -24,6 +24,8 @@
 //! input, still anywhere in `τ_ME`; the state-dependent kinds are decided from
 //! the state at the step's start).
 
+use std::collections::VecDeque;
+
 use nalgebra::DMatrix;
 
 use super::disturbance::{DisturbanceKind, DisturbanceSource};
@@ -36,6 +38,25 @@ use crate::trajectory::{JointState, Trajectory};
 /// Times closer than this (s) count as equal when the clocked loop decides
 /// whether a sample is due, a join is passed or the end is reached.
 const TIME_TOLERANCE: f64 = 1e-12;
+
+/// When a clocked drive samples and when it applies what it computed. The
+/// verifier's model (`docs/maths.md` §3) is [`DriveTiming::default`]: a
+/// sample at `t = 0` (the request's `t_k`) and every `T_s` after, each torque
+/// applied at its own sample. Anything else is a drive the verifier has not
+/// been told about — what the Monte Carlo's mutation checks run, to show that
+/// the assumption matters (issue #26).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DriveTiming {
+    /// How long before `t = 0` the drive's last sample was, s, in
+    /// `[0, T_s)`: its samples fall at `−phase + i·T_s`; the torque held from
+    /// `0` to the first of them is computed from the state at `0` (the loop
+    /// knows no earlier one).
+    pub phase: f64,
+    /// Whole samples between a measurement and the torque computed from it
+    /// being applied; until `delay` samples have passed, the first torque
+    /// computed is held.
+    pub delay: usize,
+}
 
 /// Which random streams feed the measurement noise and the disturbance.
 #[derive(Clone, Debug)]
@@ -138,6 +159,10 @@ pub struct ClosedLoop {
     measure_model_error: bool,
     /// Power off, brakes holding: the arm does not move.
     braked: bool,
+    /// When the drive samples and applies.
+    timing: DriveTiming,
+    /// The torques computed and not yet applied (a delayed drive), N·m.
+    pending: VecDeque<Vec<f64>>,
 }
 
 impl ClosedLoop {
@@ -171,7 +196,31 @@ impl ClosedLoop {
             next_sample: 0.0,
             measure_model_error: false,
             braked: false,
+            timing: DriveTiming::default(),
+            pending: VecDeque::new(),
         }
+    }
+
+    /// The drive samples and applies on `timing` instead of the verifier's
+    /// model (samples from `t = 0`, no delay).
+    ///
+    /// # Panics
+    /// If `timing.phase` is not in `[0, T_s)` or the law is continuous
+    /// (`sample_time = 0`) while the timing is not the default.
+    pub fn with_timing(mut self, timing: DriveTiming) -> Self {
+        let ts = self.drive.model().controller.sample_time;
+        assert!(
+            timing == DriveTiming::default() || ts > 0.0,
+            "a drive timing needs a sampled law"
+        );
+        assert!(
+            timing.phase >= 0.0 && (timing.phase < ts || timing.phase == 0.0),
+            "the sample phase {} s is not in [0, T_s = {ts} s)",
+            timing.phase
+        );
+        self.timing = timing;
+        self.next_sample = -timing.phase;
+        self
     }
 
     /// Measures the equivalent disturbance at the start of every minor cycle
@@ -233,6 +282,23 @@ impl ClosedLoop {
             self.torque = torque;
         } else {
             self.drive.sample(t, &q, &qd, self.randomness.noise());
+            self.apply_sampled();
+        }
+    }
+
+    /// The torque the drive applies after a sample: the one it just computed,
+    /// or, with a delay of `d` samples, the one computed `d` samples ago (the
+    /// first one until then).
+    fn apply_sampled(&mut self) {
+        if self.timing.delay == 0 {
+            self.torque.copy_from_slice(self.drive.torque());
+            return;
+        }
+        self.pending.push_back(self.drive.torque().to_vec());
+        if self.pending.len() > self.timing.delay {
+            let applied = self.pending.pop_front().expect("a pending torque");
+            self.torque.copy_from_slice(&applied);
+        } else if self.pending.len() == 1 {
             self.torque.copy_from_slice(self.drive.torque());
         }
     }

@@ -11,7 +11,9 @@
 //!   ([`Drive`], [`Sensor`], [`Noise`]);
 //! * `closed_loop.rs` — the minor-cycle loop of plant, drive, disturbance and
 //!   noise, written once for both users ([`ClosedLoop`], [`Schedule`],
-//!   [`Randomness`], [`StepPoint`]);
+//!   [`Randomness`], [`StepPoint`]), and a drive timing the verifier is not
+//!   told about, for the mutation checks ([`DriveTiming`]: sample phase,
+//!   delay);
 //! * `rng.rs` — a small deterministic RNG ([`Rng`]).
 
 mod closed_loop;
@@ -20,7 +22,7 @@ mod drive;
 mod plant;
 mod rng;
 
-pub use closed_loop::{ClosedLoop, Randomness, Schedule, StepPoint};
+pub use closed_loop::{ClosedLoop, DriveTiming, Randomness, Schedule, StepPoint};
 pub use disturbance::{DISTURBANCES, DisturbanceKind, DisturbanceSource};
 pub use drive::{Drive, Noise, Sensor, SensorError, desired_at};
 pub use plant::{Plant, perturbed};

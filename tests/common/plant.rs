@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use reachguard::interval::Interval;
 use reachguard::robot::{Data, RobotModel, forward_kinematics};
-use reachguard::sim::{ClosedLoop, Drive, Plant, Randomness, Schedule, Sensor};
+use reachguard::sim::{ClosedLoop, Drive, DriveTiming, Plant, Randomness, Schedule, Sensor};
 use reachguard::trajectory::Trajectory;
 use reachguard::verify::ReachableSet;
 use reachguard::zonotope::Zonotope;
@@ -47,6 +47,9 @@ pub struct Run<'a> {
     /// Largest RK4 step, s.
     pub h: f64,
     pub t_end: f64,
+    /// When the drive samples and applies: the verifier's model is the
+    /// default; anything else is a mutation check.
+    pub timing: DriveTiming,
 }
 
 /// Simulates `run`, calling `observe` at every step point (including t = 0):
@@ -78,7 +81,8 @@ pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
         run.disturbance,
         Randomness::Shared(rng),
         schedule,
-    );
+    )
+    .with_timing(run.timing);
     closed_loop
         .run(|lp, point| {
             observe(&Sample {

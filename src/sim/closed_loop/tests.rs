@@ -103,3 +103,68 @@ fn a_paced_loop_measures_the_equivalent_disturbance_at_each_cycle_start() {
     let eq = measured[0].as_ref().expect("at the first step");
     assert!(eq.iter().all(|e| e.abs() < 1e-9), "{eq:?}");
 }
+
+#[test]
+fn a_drive_with_a_phase_samples_that_much_after_each_multiple_of_the_sample_time() {
+    let desired = rest_to_rest(&A, &B, 0.5).unwrap();
+    let (grid, end) = (5e-4, 0.0203);
+    let timing = DriveTiming {
+        phase: 0.001,
+        delay: 0,
+    };
+    let mut lp = exact_loop(0.004, desired, Schedule::Clocked { grid, end }).with_timing(timing);
+    let mut samples = Vec::new();
+    lp.run(|_, p| {
+        if p.closes_cycle {
+            samples.push(p.t)
+        }
+    })
+    .unwrap();
+    // the torque held from 0, then samples at 3, 7, 11, 15, 19 ms, and the end
+    let expected = [0.0, 0.003, 0.007, 0.011, 0.015, 0.019, end];
+    assert_eq!(samples.len(), expected.len(), "{samples:?}");
+    for (t, e) in samples.iter().zip(expected) {
+        assert!((t - e).abs() < 1e-12, "{samples:?}");
+    }
+}
+
+#[test]
+fn a_delayed_drive_applies_each_torque_one_sample_late() {
+    let desired = rest_to_rest(&A, &B, 0.5).unwrap();
+    let (grid, end) = (5e-4, 0.0203);
+    let timing = DriveTiming {
+        phase: 0.0,
+        delay: 1,
+    };
+    let mut lp = exact_loop(0.004, desired, Schedule::Clocked { grid, end }).with_timing(timing);
+    // at every sample: (what the drive computed, what it applies)
+    let mut at_samples: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+    lp.run(|lp, p| {
+        if p.closes_cycle && p.t < end - 1e-12 {
+            at_samples.push((lp.drive().torque().to_vec(), lp.torque().to_vec()));
+        }
+    })
+    .unwrap();
+    assert_eq!(at_samples.len(), 6);
+    // the first torque computed is held until the delay has passed
+    assert_eq!(at_samples[0].1, at_samples[0].0);
+    assert_eq!(at_samples[1].1, at_samples[0].0);
+    for i in 2..at_samples.len() {
+        assert_eq!(at_samples[i].1, at_samples[i - 1].0, "sample {i}");
+        assert_ne!(at_samples[i].1, at_samples[i].0, "sample {i}");
+    }
+}
+
+#[test]
+#[should_panic(expected = "is not in [0, T_s")]
+fn a_phase_of_a_whole_sample_time_is_refused() {
+    let desired = rest_to_rest(&A, &B, 0.5).unwrap();
+    let schedule = Schedule::Clocked {
+        grid: 5e-4,
+        end: 0.01,
+    };
+    let _ = exact_loop(0.004, desired, schedule).with_timing(DriveTiming {
+        phase: 0.004,
+        delay: 0,
+    });
+}
