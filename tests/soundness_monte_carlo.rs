@@ -20,8 +20,8 @@ use std::sync::{Arc, Mutex};
 
 use common::Rng;
 use common::plant::{
-    Checked, DISTURBANCES, EscapeTally, HumanCheck, LinkPoints, Noise, Run, check_sample,
-    normalised, simulate,
+    Checked, DISTURBANCES, EscapeTally, HumanCheck, LinkPoints, Noise, Run, TrueDrive,
+    check_sample, normalised, simulate,
 };
 use common::scenario::master;
 use rayon::prelude::*;
@@ -224,14 +224,14 @@ struct Campaign {
 /// Runs `scenarios` random requests per variant and `runs` simulations per
 /// verdict; link points and the clearance every fourth step point.
 fn monte_carlo(seed: u64, scenarios: usize, runs: usize) -> Campaign {
-    monte_carlo_of(&VARIANTS, DriveTiming::default(), seed, scenarios, runs)
+    monte_carlo_of(&VARIANTS, TrueDrive::default(), seed, scenarios, runs)
 }
 
-/// [`monte_carlo`] over `variants`, the simulated drive sampling and
-/// applying on `timing` while the verifier assumes the default.
+/// [`monte_carlo`] over `variants`, the simulated drive running as `drive`
+/// says while the verifier assumes the default.
 fn monte_carlo_of(
     variants: &[Variant],
-    timing: DriveTiming,
+    drive: TrueDrive,
     seed: u64,
     scenarios: usize,
     runs: usize,
@@ -308,7 +308,7 @@ fn monte_carlo_of(
                         noise,
                         h: 5e-4,
                         t_end,
-                        timing,
+                        drive,
                     };
                     let mut tally = EscapeTally::default();
                     let mut data = Data::<f64>::new(&model);
@@ -378,42 +378,43 @@ fn sampled_plant_stays_inside_the_verified_sets() {
     assert!(c.clearance_checks > 0, "the clearance is exercised");
 }
 
-/// Mutation checks of the drive's timing (issue #26): the verifier assumes
-/// samples at `t_k + i·T_s`, each torque applied at its own sample. A drive
-/// whose samples fall 2 ms later, or that applies each torque one sample
-/// after its measurement, breaks that assumption, and the sampled plant must
-/// then leave the sets somewhere — else these Monte Carlo runs could not see
-/// the assumption at all. The same campaign with the timing the verifier
+/// Mutation checks of the drive (issue #26): the verifier assumes samples at
+/// `t_k + i·T_s`, each torque applied at its own sample, from a measurement
+/// within `controller.measurement_error`. A drive whose samples fall 2 ms
+/// later, one that applies each torque one sample after its measurement, and
+/// one that estimates its velocity by backward difference of a 2e-5 rad
+/// encoder (the PUMA file's 1e-5 rad position error is that encoder's half
+/// step; its 1e-4 rad/s velocity error is 50× below the difference's
+/// 5e-3 rad/s quantisation) each break an assumption, and the sampled plant
+/// must then leave the sets somewhere — else these Monte Carlo runs could not
+/// see the assumption at all. The same campaign with the drive the verifier
 /// assumes is the control: no escape. (Until the robot file and the request
-/// state the drive's timing, these escapes are what an undeclared drive
-/// does; once they do, the verifier told the truth must show none.)
+/// state the drive, these escapes are what an undeclared drive does; once
+/// they do, the verifier told the truth must show none.)
 #[test]
-fn a_drive_off_the_assumed_timing_leaves_the_sets() {
+fn a_drive_off_the_assumed_one_leaves_the_sets() {
     let variants = [Variant::Pd4ms, Variant::Pid4ms];
     let (scenarios, runs) = (4, 24);
-    let control = monte_carlo_of(&variants, DriveTiming::default(), 0xD21E, scenarios, runs);
+    let control = monte_carlo_of(&variants, TrueDrive::default(), 0xD21E, scenarios, runs);
     assert_eq!(
         control.tally.escapes, 0,
         "escapes: {:#?}",
         control.tally.first
     );
-    for (what, timing) in [
-        (
-            "samples 2 ms after t_k",
-            DriveTiming {
-                phase: 0.002,
-                delay: 0,
-            },
-        ),
-        (
-            "one sample of delay",
-            DriveTiming {
-                phase: 0.0,
-                delay: 1,
-            },
-        ),
+    let timing = |phase, delay| TrueDrive {
+        timing: DriveTiming { phase, delay },
+        encoder: None,
+    };
+    let estimator = TrueDrive {
+        timing: DriveTiming::default(),
+        encoder: Some(2e-5),
+    };
+    for (what, drive) in [
+        ("samples 2 ms after t_k", timing(0.002, 0)),
+        ("one sample of delay", timing(0.0, 1)),
+        ("velocity by backward difference", estimator),
     ] {
-        let c = monte_carlo_of(&variants, timing, 0xD21E, scenarios, runs);
+        let c = monte_carlo_of(&variants, drive, 0xD21E, scenarios, runs);
         eprintln!(
             "{what}: {} escapes in {} points {:?}",
             c.tally.escapes, c.tally.points, c.tally.escapes_by
@@ -540,7 +541,7 @@ fn tightness_report() {
                     noise: [Noise::Uniform, Noise::Corners, Noise::Adversarial][run % 3],
                     h: 5e-4,
                     t_end,
-                    timing: DriveTiming::default(),
+                    drive: TrueDrive::default(),
                 };
                 simulate(&sim, rng, |s| {
                     let frames =

@@ -196,6 +196,18 @@ pub struct Drive {
     qm: Vec<f64>,
     qdm: Vec<f64>,
     err: Vec<f64>,
+    /// Velocity by backward difference of the measured positions (instead
+    /// of measured within the sensor's bound); the last sample's position.
+    estimator: Option<BackwardDifference>,
+}
+
+/// A velocity estimate `(q̃_i − q̃_{i−1}) / T_s` from the measured positions:
+/// what many drives compute, with an error the sensor's velocity bound does
+/// not describe (quantisation over `T_s`, and a lag of about `T_s·|q̈|/2`).
+#[derive(Clone, Debug)]
+struct BackwardDifference {
+    /// The position measured at the previous sample, rad.
+    previous: Option<Vec<f64>>,
 }
 
 impl Drive {
@@ -216,7 +228,17 @@ impl Drive {
             qm: vec![0.0; n],
             qdm: vec![0.0; n],
             err: vec![0.0; n],
+            estimator: None,
         }
+    }
+
+    /// The drive estimates its velocity by backward difference of the
+    /// measured positions (a drive the verifier is not told about: the
+    /// mutation checks of the Monte Carlo). At the first sample, with no
+    /// earlier one, the previous position is taken as `q̃ − T_s q̇`.
+    pub fn estimating_velocity(mut self) -> Self {
+        self.estimator = Some(BackwardDifference { previous: None });
+        self
     }
 
     /// The drive's model (gains, sample time, limits).
@@ -253,6 +275,16 @@ impl Drive {
         let s = self.desired_state(t);
         self.sensor
             .measure(q, qd, &s, rng, &mut self.qm, &mut self.qdm);
+        if let Some(estimator) = &mut self.estimator {
+            let ts = self.model.controller.sample_time;
+            let previous = estimator
+                .previous
+                .get_or_insert_with(|| (0..q.len()).map(|j| self.qm[j] - ts * qd[j]).collect());
+            for j in 0..q.len() {
+                self.qdm[j] = (self.qm[j] - previous[j]) / ts;
+            }
+            previous.copy_from_slice(&self.qm);
+        }
         self.integral_used.copy_from_slice(&self.integral);
         let (qm, qdm) = (self.qm.clone(), self.qdm.clone());
         let z = self.integral.clone();
@@ -353,6 +385,37 @@ mod tests {
             coarse,
             Err(SensorError::Resolution { joint: 0, .. })
         ));
+    }
+
+    #[test]
+    fn an_estimating_drive_differences_its_quantised_positions() {
+        let model = Arc::new(RobotModel::puma560());
+        let ts = model.controller.sample_time;
+        let traj = rest_to_rest(&[0.0; 6], &[0.3; 6], 1.0).unwrap();
+        let sensor = Sensor::new(Noise::None, vec![2e-5; 6], bound()).unwrap();
+        let mut drive = Drive::new(model, sensor, traj, 0.0).estimating_velocity();
+        let mut rng = Rng::new(3);
+        let qd = [0.1, -0.2, 0.05, 0.0, 0.3, -0.1];
+        let mut previous: Option<Vec<f64>> = None;
+        for i in 0..5 {
+            // the true robot moving at constant speed
+            let q: Vec<f64> = qd.iter().map(|v| 0.2 + v * ts * i as f64).collect();
+            drive.sample(ts * i as f64, &q, &qd, &mut rng);
+            let (qm, qdm) = drive.measured();
+            for j in 0..6 {
+                let r = qm[j] / 2e-5;
+                assert!((r - r.round()).abs() < 1e-6, "quantised: {r}");
+                if let Some(p) = &previous {
+                    assert_eq!(qdm[j], (qm[j] - p[j]) / ts, "sample {i}, joint {j}");
+                }
+                // within the quantisation over the sample time of the truth
+                assert!(
+                    (qdm[j] - qd[j]).abs() <= 2e-5 / ts * (1.0 + 1e-9),
+                    "{i} {j}"
+                );
+            }
+            previous = Some(qm.to_vec());
+        }
     }
 
     #[test]

@@ -47,9 +47,21 @@ pub struct Run<'a> {
     /// Largest RK4 step, s.
     pub h: f64,
     pub t_end: f64,
-    /// When the drive samples and applies: the verifier's model is the
-    /// default; anything else is a mutation check.
+    /// The drive as the plant runs it: the verifier's model is the default;
+    /// anything else is a mutation check.
+    pub drive: TrueDrive,
+}
+
+/// Where the simulated drive differs from what the verifier is told (the
+/// default: nowhere).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TrueDrive {
+    /// When it samples and applies.
     pub timing: DriveTiming,
+    /// `Some(r)`: positions quantised to an encoder of resolution `r` (rad)
+    /// and the velocity by backward difference of them; `None`: positions and
+    /// velocities measured within the declared bound.
+    pub encoder: Option<f64>,
 }
 
 /// Simulates `run`, calling `observe` at every step point (including t = 0):
@@ -64,11 +76,14 @@ pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
     let n = model.dof();
     let sensor = Sensor::new(
         run.noise,
-        vec![0.0; n],
+        vec![run.drive.encoder.unwrap_or(0.0); n],
         model.controller.measurement_error.clone(),
     )
     .expect("a sensor inside the measurement error");
     let mut drive = Drive::new(model.clone(), sensor, run.desired.clone(), 0.0);
+    if run.drive.encoder.is_some() {
+        drive = drive.estimating_velocity();
+    }
     drive.set_integral(&run.integral0);
     let plant = Plant::new(model, run.q0, run.qd0);
     let schedule = Schedule::Clocked {
@@ -82,7 +97,7 @@ pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
         Randomness::Shared(rng),
         schedule,
     )
-    .with_timing(run.timing);
+    .with_timing(run.drive.timing);
     closed_loop
         .run(|lp, point| {
             observe(&Sample {
