@@ -280,8 +280,8 @@ impl Drive {
             let previous = estimator
                 .previous
                 .get_or_insert_with(|| (0..q.len()).map(|j| self.qm[j] - ts * qd[j]).collect());
-            for j in 0..q.len() {
-                self.qdm[j] = (self.qm[j] - previous[j]) / ts;
+            for ((v, &now), before) in self.qdm.iter_mut().zip(&self.qm).zip(previous.iter()) {
+                *v = (now - before) / ts;
             }
             previous.copy_from_slice(&self.qm);
         }
