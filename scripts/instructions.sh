@@ -8,12 +8,15 @@
 #
 #   scripts/instructions.sh verify_4_candidates_near [N=20] [BIN]
 #
-# BIN defaults to the newest target/release/deps/verify-* (build it with
-# `cargo bench --bench verify --no-run`). Needs valgrind and python3.
+# BIN defaults to the newest release/deps/verify-* of cargo's target directory
+# (build it with `cargo bench --bench verify --no-run`). Needs valgrind and
+# python3.
 set -euo pipefail
 case_name=${1:?usage: scripts/instructions.sh CASE [N] [BIN]}
 n=${2:-20}
-bin=${3:-$(ls -t target/release/deps/verify-* | grep -v '\.d$' | head -1)}
+target_dir=$(cargo metadata --format-version 1 --no-deps \
+  | python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+bin=${3:-$(ls -t "$target_dir"/release/deps/verify-* | grep -v '\.d$' | head -1)}
 out=$(mktemp -d)
 for calls in 0 "$n"; do
   RAYON_NUM_THREADS=1 BENCH_VERIFY_CALLS=$calls BENCH_VERIFY_CASE=$case_name \
