@@ -100,7 +100,8 @@ pub enum Schedule {
         /// RK4 steps per minor cycle (at least 1).
         substeps: usize,
     },
-    /// The drive samples on its own clock, every `T_s` from time 0, at the end
+    /// The drive samples on its own clock, every `T_s` from time 0 (from
+    /// `−phase` on a [`DriveTiming`]'s clock), at the end
     /// of the step that reaches the sample time (within 1e-12 s); `T_s = 0`
     /// evaluates the law at every RK4 stage. Steps end on the absolute grid of
     /// multiples of `grid`, at every sample, at every join of the desired
