@@ -1,7 +1,9 @@
 //! The robot file: the built-in PUMA 560 loads with the published parameters,
 //! and every kind of bad file is refused with a message naming the field.
 
-use reachguard::robot::{ControlLaw, PUMA560_TOML, RobotFileError, RobotModel};
+use reachguard::robot::{
+    ControlLaw, PUMA560_TOML, RobotFileError, RobotModel, TorqueFilter, VelocityEstimate,
+};
 
 #[test]
 fn builtin_puma560_has_the_published_parameters() {
@@ -43,6 +45,146 @@ fn builtin_puma560_has_the_published_parameters() {
     assert_eq!(m.controller.sample_time, 0.004);
     assert_eq!(m.controller.measurement_error.q, vec![1e-5; 6]);
     assert_eq!(m.controller.measurement_error.qd, vec![1e-4; 6]);
+    // the drive of the paper's simulation: no delay, its clock aligned with
+    // the major cycle, no filter, a declared velocity bound with its source
+    assert_eq!(m.controller.delay, 0);
+    assert!(m.controller.synchronised);
+    assert_eq!(m.controller.filter, TorqueFilter::None);
+    assert_eq!(m.controller.measurement.encoder_resolution, vec![1e-5; 6]);
+    match &m.controller.measurement.velocity {
+        VelocityEstimate::Declared { error, source } => {
+            assert_eq!(error, &vec![1e-4; 6]);
+            assert!(source.contains("paper"), "{source}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+/// The PUMA file with its `[controller]` drive keys edited by `edit`.
+fn drive(edit: impl Fn(&str) -> String) -> Result<RobotModel, RobotFileError> {
+    RobotModel::from_toml_str(&edit(PUMA560_TOML), "drive.toml")
+}
+
+#[test]
+fn the_drive_is_stated_key_by_key_and_its_measurement_error_derived() {
+    // every drive key is required: an assumption is never a default
+    for key in ["delay = 0", "synchronised = true", "filter = \"none\""] {
+        let name = key.split(' ').next().unwrap();
+        let err = drive(|t| t.replace(key, "")).unwrap_err().to_string();
+        assert!(err.contains(&format!("missing field `{name}`")), "{err}");
+    }
+    let err = drive(|t| {
+        t.replace(
+            "velocity.declared.error = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   # rad/s\n",
+            "",
+        )
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("error"), "{err}");
+    // an older file's key says what replaced it
+    let err = drive(|t| {
+        t.replace(
+            "filter = \"none\"",
+            "filter = \"none\"\nmeasurement_error = { q = [1e-5], qd = [1e-4] }",
+        )
+    })
+    .unwrap_err();
+    assert_eq!(err.field(), Some("controller.measurement_error"));
+    assert!(
+        err.to_string().contains("[controller.measurement]"),
+        "{err}"
+    );
+    // the timing and the filter read as written (the verifier refuses what it
+    // does not model; the file only describes the drive)
+    let m = drive(|t| {
+        t.replace("delay = 0", "delay = 1")
+            .replace("synchronised = true", "synchronised = false")
+            .replace(
+                "filter = \"none\"",
+                "filter = { first_order = { time_constant = 0.002 } }",
+            )
+    })
+    .unwrap();
+    assert_eq!(m.controller.delay, 1);
+    assert!(!m.controller.synchronised);
+    assert_eq!(
+        m.controller.filter,
+        TorqueFilter::FirstOrder {
+            time_constant: 0.002
+        }
+    );
+    // a backward difference: the quantisation of two readings, 2r/T_s
+    let backward =
+        |t: &str| {
+            t.replace(
+            "velocity.declared.error = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   # rad/s\n",
+            "",
+        )
+        .replace(
+            "velocity.declared.source = ",
+            "velocity = \"backward_difference\"\n# ",
+        )
+        .replace(
+            "[state_uncertainty]           # default",
+            "[state_uncertainty]           # default\nqd = [6e-3, 6e-3, 6e-3, 6e-3, 6e-3, 6e-3]\n#",
+        )
+        .replace("qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   # rad/s (velocity", "# (velocity")
+        };
+    let m = drive(backward).unwrap();
+    assert_eq!(
+        m.controller.measurement.velocity,
+        VelocityEstimate::BackwardDifference
+    );
+    for &e in &m.controller.measurement_error.qd {
+        assert!(
+            (2e-5 / 0.004..=2e-5 / 0.004 * (1.0 + 1e-15)).contains(&e),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn a_drive_that_cannot_be_is_refused_by_key() {
+    let refused_at = |edit: &dyn Fn(&str) -> String| {
+        drive(edit)
+            .unwrap_err()
+            .field()
+            .map(str::to_string)
+            .unwrap_or_default()
+    };
+    let continuous = |t: &str| t.replace("sample_time = 0.004", "sample_time = 0.0");
+    assert_eq!(
+        refused_at(&|t| continuous(t).replace("delay = 0", "delay = 2")),
+        "controller.delay"
+    );
+    assert_eq!(
+        refused_at(&|t| continuous(t).replace("synchronised = true", "synchronised = false")),
+        "controller.synchronised"
+    );
+    assert_eq!(
+        refused_at(&|t| {
+            t.replace(
+                "filter = \"none\"",
+                "filter = { first_order = { time_constant = -0.002 } }",
+            )
+        }),
+        "controller.filter.first_order.time_constant"
+    );
+    assert_eq!(
+        refused_at(&|t| t.replace("source = \"assumed", "source = \" \" # \"assumed")),
+        "controller.measurement.velocity.declared.source"
+    );
+    // the floor of a request's state is no better than the drive's own
+    assert_eq!(
+        refused_at(&|t| {
+            t.replace(
+                "encoder_resolution = [1e-5, 1e-5, 1e-5,",
+                "encoder_resolution = [1e-5, 1e-5, 2e-5,",
+            )
+        }),
+        "state_uncertainty.q[2]"
+    );
 }
 
 #[test]
@@ -143,11 +285,11 @@ fn bad_files_are_refused_with_the_field_named() {
     refused(
         |t| {
             t.replace(
-                "qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
-                "qd = [1e-4, 1e-4, -1e-4, 1e-4, 1e-4, 1e-4] }",
+                "velocity.declared.error = [1e-4, 1e-4, 1e-4,",
+                "velocity.declared.error = [1e-4, 1e-4, -1e-4,",
             )
         },
-        "controller.measurement_error.qd[2]",
+        "controller.measurement.velocity.declared.error[2]",
     );
     // required: a robot file states how its drive runs the law
     refused(|t| t.replace("sample_time = 0.004", ""), "sample_time");
@@ -208,11 +350,16 @@ fn bad_files_are_refused_with_the_field_named() {
         "controller.ki",
     );
     refused(
-        |t| t.replace("q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,"),
-        "controller.measurement_error.q[1]",
+        |t| {
+            t.replace(
+                "encoder_resolution = [1e-5, 1e-5,",
+                "encoder_resolution = [1e-5, -1e-5,",
+            )
+        },
+        "controller.measurement.encoder_resolution[1]",
     );
     refused(
-        |t| nth(t, "q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,", 1),
+        |t| nth(t, "q = [1e-5, 1e-5,", "q = [1e-5, -1e-5,", 0),
         "state_uncertainty.q[1]",
     );
     refused(

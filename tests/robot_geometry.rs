@@ -129,11 +129,7 @@ fn the_upper_arm_beside_the_dh_line_is_not_ignored() {
     let q = [1.813, 0.091, -0.633, 0.21, -0.014, -0.05];
     let rest = |t: f64| Trajectory::single(Piece::constant(t, &q).unwrap());
     let req = VerifyRequest {
-        state: MeasuredState {
-            q: q.to_vec(),
-            qd: vec![0.0; 6],
-            integral: None,
-        },
+        state: MeasuredState::new(q.to_vec(), vec![0.0; 6]),
         state_uncertainty: None,
         committed: rest(0.1),
         candidates: vec![

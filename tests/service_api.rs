@@ -195,6 +195,18 @@ fn bad_requests() -> Vec<(&'static str, VerifyRequest, &'static str)> {
     add("integral under PD", "state.integral", &|r| {
         r.state.integral = Some(vec![0.1; 6])
     });
+    // the PUMA's drive samples at t_k: a phase is 0 or absent, in [0, T_s)
+    add(
+        "phase of a synchronised drive",
+        "state.sample_phase",
+        &|r| r.state.sample_phase = Some(0.001),
+    );
+    add("negative phase", "state.sample_phase", &|r| {
+        r.state.sample_phase = Some(-0.001)
+    });
+    add("phase of a whole sample", "state.sample_phase", &|r| {
+        r.state.sample_phase = Some(0.004)
+    });
     add("negative uncertainty", "state_uncertainty.q[1]", &|r| {
         r.state_uncertainty = Some(reachguard::verify::StateUncertainty {
             q: vec![0.0, -1e-3, 0.0, 0.0, 0.0, 0.0],

@@ -63,6 +63,26 @@ const VARIANTS: [Variant; 5] = [
     Variant::Continuous,
 ];
 
+/// The PUMA file's drive measurement and state-uncertainty lines, edited by
+/// the variants (each occurs once; `variant_model` checks the edit took).
+const ENCODER: &str = "encoder_resolution = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]";
+const VELOCITY: &str = "velocity.declared.error = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]";
+const FLOOR_Q: &str = "q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5]    #";
+const FLOOR_QD: &str = "qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   #";
+
+/// `text` with an exact drive measurement (no encoder error, no velocity
+/// error).
+fn exact(text: String) -> String {
+    text.replace(
+        ENCODER,
+        "encoder_resolution = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    )
+    .replace(
+        VELOCITY,
+        "velocity.declared.error = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]",
+    )
+}
+
 fn variant_model(v: Variant) -> RobotModel {
     let text = match v {
         Variant::Pd4ms => PUMA560_TOML.to_string(),
@@ -74,19 +94,20 @@ fn variant_model(v: Variant) -> RobotModel {
         Variant::Pd8msNoisy => PUMA560_TOML
             .replace("sample_time = 0.004", "sample_time = 0.008")
             .replace(
-                "measurement_error = { q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5], qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
-                "measurement_error = { q = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4], qd = [1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3] }",
-            ),
-        Variant::Pd4msExact => PUMA560_TOML.replace(
-            "measurement_error = { q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5], qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
-            "measurement_error = { q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }",
-        ),
-        Variant::Continuous => PUMA560_TOML
-            .replace("sample_time = 0.004", "sample_time = 0.0")
+                ENCODER,
+                "encoder_resolution = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]",
+            )
             .replace(
-                "measurement_error = { q = [1e-5, 1e-5, 1e-5, 1e-5, 1e-5, 1e-5], qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
-                "measurement_error = { q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0], qd = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] }",
-            ),
+                VELOCITY,
+                "velocity.declared.error = [1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3]",
+            )
+            // a request's state is no better than the drive's measurement
+            .replace(FLOOR_Q, "q = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]    #")
+            .replace(FLOOR_QD, "qd = [1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3]   #"),
+        Variant::Pd4msExact => exact(PUMA560_TOML.to_string()),
+        Variant::Continuous => {
+            exact(PUMA560_TOML.replace("sample_time = 0.004", "sample_time = 0.0"))
+        }
     };
     assert_ne!(text, "", "variant");
     let m = RobotModel::from_toml_str(&text, "<variant>").expect("a valid variant");
@@ -94,8 +115,15 @@ fn variant_model(v: Variant) -> RobotModel {
         Variant::Pd1ms => assert_eq!(m.controller.sample_time, 0.001),
         Variant::Pid4ms => assert_eq!(m.controller.ki[0], 20.0),
         Variant::Continuous => assert_eq!(m.controller.measurement_error.qd[0], 0.0),
-        Variant::Pd8msNoisy => assert_eq!(m.controller.measurement_error.qd[0], 1e-3),
-        Variant::Pd4msExact => assert_eq!(m.controller.measurement_error.qd[0], 0.0),
+        Variant::Pd8msNoisy => {
+            assert_eq!(m.controller.measurement_error.q[0], 1e-4);
+            assert_eq!(m.controller.measurement_error.qd[0], 1e-3);
+            assert_eq!(m.state_uncertainty.qd[5], 1e-3);
+        }
+        Variant::Pd4msExact => {
+            assert_eq!(m.controller.measurement_error.q[0], 0.0);
+            assert_eq!(m.controller.measurement_error.qd[0], 0.0);
+        }
         Variant::Pd4ms => {}
     }
     m
@@ -179,12 +207,12 @@ fn random_request_with(model: &RobotModel, rng: &mut Rng, off_grid: bool) -> Ver
     let integral = (model.controller.law == reachguard::robot::ControlLaw::Pid)
         .then(|| (0..n).map(|_| rng.uniform(-1e-4, 1e-4)).collect());
     VerifyRequest {
-        state: MeasuredState {
-            // the measured state: the desired one plus a tracking error
-            q: (0..n).map(|j| s.q[j] + rng.uniform(-1e-3, 1e-3)).collect(),
-            qd: (0..n).map(|j| s.qd[j] + rng.uniform(-5e-3, 5e-3)).collect(),
-            integral,
-        },
+        // the measured state: the desired one plus a tracking error
+        state: MeasuredState::new(
+            (0..n).map(|j| s.q[j] + rng.uniform(-1e-3, 1e-3)).collect(),
+            (0..n).map(|j| s.qd[j] + rng.uniform(-5e-3, 5e-3)).collect(),
+        )
+        .with_integral(integral),
         state_uncertainty: Some(StateUncertainty {
             q: floor.q.iter().map(|x| x * uq).collect(),
             qd: floor.qd.iter().map(|x| x * uqd).collect(),

@@ -19,11 +19,7 @@ pub fn request(m: &Trajectory, t0: f64, cycle: f64, offset: f64, four: bool) -> 
     }
     candidates.push(Candidate::stop("stop"));
     VerifyRequest {
-        state: MeasuredState {
-            q: s.q.clone(),
-            qd: s.qd.clone(),
-            integral: None,
-        },
+        state: MeasuredState::new(s.q.clone(), s.qd.clone()),
         state_uncertainty: None,
         committed: m.slice(t0, t0 + cycle).unwrap(),
         candidates,

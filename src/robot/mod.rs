@@ -12,6 +12,8 @@
 //!   [`RobotModel::puma560`] — load and validate, [`RobotFileError`];
 //! * `model` — [`RobotModel`] and its parts (DH, inertia, motor, limits,
 //!   controller, capsules);
+//! * `drive` — [`TorqueFilter`], [`Measurement`] — the drive's filter and
+//!   measurement as its data sheet states them;
 //! * `data` — [`Data`], the scratch of every algorithm;
 //! * `kinematics` — [`forward_kinematics`] — base → link frames (paper Sec.
 //!   IV-B, `F(q)`);
@@ -25,6 +27,7 @@
 
 mod crba;
 mod data;
+mod drive;
 mod dynamics;
 mod file;
 mod kinematics;
@@ -36,6 +39,7 @@ pub mod spatial;
 
 pub use crba::{crba, inertia_matrix};
 pub use data::Data;
+pub use drive::{Measurement, TorqueFilter, VelocityEstimate};
 pub use dynamics::{
     DynamicsError, christoffel, coriolis_from_christoffel, forward_dynamics, mechanical_energy,
 };

@@ -9,6 +9,7 @@
 //! each link (capsules: segments inflated by a radius, anywhere in the link frame). Built by [`crate::robot::RobotModel::from_toml_str`]
 //! and friends, which validate every field.
 
+use super::drive::{Measurement, TorqueFilter};
 use crate::interval::Interval;
 
 /// The link twist `α`, with the right angles that make `Rx(α)` a signed
@@ -127,7 +128,9 @@ pub enum ControlLaw {
     Pid,
 }
 
-/// Controller gains (diagonal) and model error.
+/// The drive's controller: the law, its gains (diagonal), the model error
+/// and the drive's timing and measurement (`docs/contract.md` "What the
+/// drive must do").
 #[derive(Clone, Debug, PartialEq)]
 pub struct Controller {
     /// PD or PID.
@@ -145,8 +148,22 @@ pub struct Controller {
     /// the measured state and holds the torque in between (0: evaluated
     /// continuously, an idealisation).
     pub sample_time: f64,
-    /// Half-widths of the error of the state the drive's law is evaluated at
-    /// (encoders, velocity estimate).
+    /// Whole samples between the measurement at `s_i` and the application
+    /// of the torque computed from it (0: applied at `s_i`; 1: at `s_{i+1}`).
+    pub delay: u32,
+    /// Whether the drive samples at `t_k + i·T_s` in every major cycle (its
+    /// clock aligned with the cell controller's); otherwise a request states
+    /// its `state.sample_phase`.
+    pub synchronised: bool,
+    /// The filter between the computed torque and the motor.
+    pub filter: TorqueFilter,
+    /// How the drive measures the state its law is evaluated at.
+    pub measurement: Measurement,
+    /// Half-widths of the error of the state the drive's law is evaluated
+    /// at, derived from [`Controller::measurement`]: `q` one encoder count,
+    /// `qd` the declared velocity bound — for a backward-difference estimate
+    /// only its quantisation `2r/T_s` (its lag depends on the motion; the
+    /// verifier refuses such a drive until it bounds it).
     pub measurement_error: StateUncertainty,
 }
 

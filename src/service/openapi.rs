@@ -14,7 +14,10 @@
 //! has exactly the robot's number of joints, `/v1/cells`' `q` lies within
 //! the joint limits, and the verifier's settings bound a request
 //! (`verifier.max_candidates`, `verifier.max_pieces`, `verifier.max_horizon`,
-//! the floors `verifier.floors.*`). Rules a schema cannot state — continuity
+//! the floors `verifier.floors.*`), the robot file's `[state_uncertainty]`
+//! bounds a request's `state_uncertainty` per joint, and the drive's clock
+//! its `state.sample_phase` (0 only; required when not synchronised). Rules
+//! a schema cannot state — continuity
 //! at the joins of a trajectory, a candidate starting where `committed`
 //! ends, a candidate with neither trajectory nor stop, a unit curtain normal,
 //! a PID robot's required `state.integral` — are the service's to check and
@@ -108,6 +111,16 @@ fn bounds(model: &RobotModel, config: &ServiceConfig) -> Vec<Bound> {
             set: json!({ "minimum": v.floors.response_time }),
         },
         Bound {
+            pointer: "/components/schemas/VerifyRequest/properties/state_uncertainty",
+            set: uncertainty_floors(&model.state_uncertainty),
+        },
+        Bound {
+            // only a phase of 0 is verified yet (docs/contract.md, "What the
+            // drive must do"); a drive that is not synchronised must state it
+            pointer: "/components/schemas/MeasuredState/properties/sample_phase",
+            set: json!({ "minimum": 0.0, "maximum": 0.0 }),
+        },
+        Bound {
             pointer: "/paths/~1v1~1cells/get/parameters/0/schema",
             set: json!({
                 "type": "array",
@@ -118,6 +131,35 @@ fn bounds(model: &RobotModel, config: &ServiceConfig) -> Vec<Bound> {
             }),
         },
     ]
+}
+
+/// A request's `state_uncertainty` with the robot file's floors as per-joint
+/// minimums (`prefixItems`): the service refuses less. Inline, not on the
+/// shared `StateUncertainty` component, which responses use too.
+fn uncertainty_floors(floor: &crate::robot::StateUncertainty) -> Value {
+    let per_joint = |least: &[f64]| {
+        let items: Vec<Value> = least
+            .iter()
+            .map(|&x| json!({ "type": "number", "minimum": x }))
+            .collect();
+        json!({
+            "type": "array",
+            "items": { "type": "number" },
+            "prefixItems": items,
+            "minItems": least.len(),
+            "maxItems": least.len(),
+        })
+    };
+    json!({
+        "type": "object",
+        "description": "Half-widths of the measurement error of the state, at least the robot file's [state_uncertainty] per joint (absent: those).",
+        "required": ["q", "qd"],
+        "additionalProperties": false,
+        "properties": {
+            "q": per_joint(&floor.q),
+            "qd": per_joint(&floor.qd),
+        },
+    })
 }
 
 /// Merges `set` into the object at `pointer` of `doc`; `false` when the
@@ -164,6 +206,13 @@ pub(crate) fn for_service(
     let mut v = serde_json::to_value(&doc).unwrap_or_else(|_| json!({}));
     v["info"]["version"] = json!(env!("CARGO_PKG_VERSION"));
     v["jsonSchemaDialect"] = json!("https://spec.openapis.org/oas/3.1/dialect/base");
+    if !model.controller.synchronised
+        && let Some(required) = v
+            .pointer_mut("/components/schemas/MeasuredState/required")
+            .and_then(Value::as_array_mut)
+    {
+        required.push(json!("sample_phase"));
+    }
     for b in bounds(model, config) {
         // the debug routes are only in the document when they are served
         let served = config.server.debug_routes || !b.pointer.starts_with("/paths/~1v1~1cells");

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
 use crate::cells::TableOrigin;
-use crate::robot::{ControlLaw, RobotModel, StateUncertainty};
+use crate::robot::{ControlLaw, Measurement, RobotModel, StateUncertainty, TorqueFilter};
 use crate::schema::JointVector;
 use crate::verify::{BrakingConfig, VerifierConfig};
 
@@ -45,8 +45,20 @@ pub struct ControllerInfo {
     pub model_error: Vec<f64>,
     /// The drive's minor cycle, s (0: the law is evaluated continuously).
     pub sample_time: f64,
-    /// Half-widths of the error of the state the drive's law is evaluated at.
+    /// Half-widths of the error of the state the drive's law is evaluated
+    /// at, derived from `measurement` (for a backward-difference velocity
+    /// only its quantisation `2r/T_s`).
     pub measurement_error: StateUncertainty,
+    /// Whole samples between the measurement at `s_i` and the application
+    /// of the torque computed from it (0: applied at `s_i`).
+    pub delay: u32,
+    /// Whether the drive samples at `t_k + i·T_s` in every major cycle; when
+    /// `false` every request states `state.sample_phase`.
+    pub synchronised: bool,
+    /// The filter between the computed torque and the motor.
+    pub filter: TorqueFilter,
+    /// How the drive measures the state its law is evaluated at.
+    pub measurement: Measurement,
 }
 
 /// The verifier settings that matter to a client.
@@ -165,6 +177,10 @@ impl RobotInfo {
                 model_error: c.model_error.clone(),
                 sample_time: c.sample_time,
                 measurement_error: c.measurement_error.clone(),
+                delay: c.delay,
+                synchronised: c.synchronised,
+                filter: c.filter.clone(),
+                measurement: c.measurement.clone(),
             },
             state_uncertainty: model.state_uncertainty.clone(),
             disturbance: disturbance.to_vec(),

@@ -396,9 +396,12 @@ async fn set_health(health: &HealthReporter, serving: bool) {
     }
 }
 
-/// The verifier settings that depend on the robot (the grid against the
-/// drive's minor cycle), checked before anything binds or builds.
+/// The robot's drive against what the proof covers, and the verifier
+/// settings that depend on the robot (the grid against the drive's minor
+/// cycle), checked before anything binds or builds.
 fn check_settings_for(config: &ServiceConfig, model: &RobotModel) -> Result<(), ServeError> {
+    crate::verify::check_drive_modelled(&model.controller)
+        .map_err(|e| ServeError::Config(format!("robot.file: {e}")))?;
     config
         .verifier
         .check_for(model)

@@ -4,6 +4,7 @@
 //! * `wire` — the request and response of the wire contract (serde);
 //! * `validate` — every field checked, errors name their path;
 //! * `config` — time step, horizon, braking grid, defaults;
+//! * `drive` — what of the drive the proof covers (the rest is refused);
 //! * `dynamics_bounds` — what the verifier knows of the dynamics over the
 //!   joint limits (`W`, `|H⁻¹|`, slopes), from the cell table or the
 //!   table-free rotor bound of `W = H⁻¹ τ_ME`.
@@ -28,6 +29,7 @@
 
 mod candidate;
 mod config;
+mod drive;
 mod dynamics_bounds;
 mod error_bounds;
 mod intervals;
@@ -42,6 +44,7 @@ mod verifier;
 mod wire;
 
 pub use config::{BrakingConfig, ConfigError, FloorConfig, MIN_V_MAX_FLOOR, VerifierConfig};
+pub use drive::check_drive_modelled;
 pub use dynamics_bounds::{DynamicsBounds, rotor_disturbance_bound};
 pub use validate::ValidationError;
 pub use verifier::{Verifier, VerifierSetupError, VerifyError};

@@ -2,10 +2,14 @@
 //! field is checked and an error names its path (`candidates[1].trajectory.pieces[3].coeffs`);
 //! the rules of `docs/contract.md`, step 1 of `docs/design.md` §4.
 
+mod state;
+
+use state::{integral, sample_phase, uncertainty};
+
 use super::config::{FloorConfig, VerifierConfig};
 use super::wire::{Human, VerifyRequest};
 use crate::human::{LightCurtain, LightCurtains};
-use crate::robot::{ControlLaw, RobotModel, StateUncertainty};
+use crate::robot::RobotModel;
 use crate::trajectory::{ContinuityTolerance, Trajectory, TrajectoryError};
 
 /// A request that does not satisfy the contract.
@@ -129,6 +133,7 @@ pub(crate) fn validate(
     joint_vector("state.q", &req.state.q, n, false)?;
     joint_vector("state.qd", &req.state.qd, n, false)?;
     let integral = integral(req.state.integral.as_ref(), model.controller.law, n)?;
+    sample_phase(req.state.sample_phase, &model.controller)?;
     let (uq, uqd) = uncertainty(req.state_uncertainty.as_ref(), &model.state_uncertainty, n)?;
     let t_committed = committed(&req.committed, n, cfg)?;
     let candidates = candidates(req, n, cfg, t_committed)?;
@@ -144,67 +149,6 @@ pub(crate) fn validate(
         human,
         include_sets: req.options.include_sets,
     })
-}
-
-/// The controller's integrated error of the state (`n` joints): required
-/// for PID, omitted or zero for PD (then zero).
-fn integral(
-    given: Option<&Vec<f64>>,
-    law: ControlLaw,
-    n: usize,
-) -> Result<Vec<f64>, ValidationError> {
-    Ok(match (given, law) {
-        (Some(v), ControlLaw::Pid) => {
-            joint_vector("state.integral", v, n, false)?;
-            v.clone()
-        }
-        (None, ControlLaw::Pid) => {
-            return Err(ValidationError::new(
-                "state.integral",
-                "required: the robot runs PID computed torque",
-            ));
-        }
-        (Some(v), ControlLaw::Pd) => {
-            joint_vector("state.integral", v, n, false)?;
-            if v.iter().any(|&x| x != 0.0) {
-                return Err(ValidationError::new(
-                    "state.integral",
-                    "must be omitted (or zero): the robot runs PD computed torque",
-                ));
-            }
-            vec![0.0; n]
-        }
-        (None, ControlLaw::Pd) => vec![0.0; n],
-    })
-}
-
-/// The state's uncertainty `(u_q, u_q̇)` (`n` joints): the request's, at least
-/// the robot file's `floor` per joint, or the floor itself when absent.
-fn uncertainty(
-    given: Option<&StateUncertainty>,
-    floor: &StateUncertainty,
-    n: usize,
-) -> Result<(Vec<f64>, Vec<f64>), ValidationError> {
-    let Some(u) = given else {
-        return Ok((floor.q.clone(), floor.qd.clone()));
-    };
-    joint_vector("state_uncertainty.q", &u.q, n, true)?;
-    joint_vector("state_uncertainty.qd", &u.qd, n, true)?;
-    for (name, given, least, unit) in [
-        ("q", &u.q, &floor.q, "rad"),
-        ("qd", &u.qd, &floor.qd, "rad/s"),
-    ] {
-        if let Some(j) = (0..n).find(|&j| given[j] < least[j]) {
-            return Err(ValidationError::new(
-                format!("state_uncertainty.{name}[{j}]"),
-                format!(
-                    "must be at least the robot file's state_uncertainty.{name}[{j}] = {} {unit}, got {}",
-                    least[j], given[j]
-                ),
-            ));
-        }
-    }
-    Ok((u.q.clone(), u.qd.clone()))
 }
 
 /// The committed trajectory checked (`n` joints): its duration, s, within the

@@ -41,6 +41,7 @@ use rayon::prelude::*;
 
 use super::candidate::CandidateCheck;
 use super::config::VerifierConfig;
+use super::drive::check_drive_modelled;
 use super::dynamics_bounds::DynamicsBounds;
 use super::request::Request;
 use super::validate::{ValidationError, validate};
@@ -83,6 +84,14 @@ pub enum VerifierSetupError {
         /// The setting.
         field: String,
         /// What is wrong.
+        message: String,
+    },
+    /// The robot file describes a drive the proof does not cover yet.
+    #[error("{field}: {message}")]
+    DriveNotModelled {
+        /// The robot-file key (`controller.delay`).
+        field: String,
+        /// What the drive does that is not modelled.
         message: String,
     },
     /// The reachable-set tables could not be built.
@@ -131,6 +140,7 @@ impl Verifier {
         torque: TorqueEngine,
         config: VerifierConfig,
     ) -> Result<Self, VerifierSetupError> {
+        check_drive_modelled(&model.controller)?;
         config
             .check_for(&model)
             .map_err(|e| VerifierSetupError::Config {

@@ -21,10 +21,45 @@ pub struct MeasuredState {
     #[schema(value_type = JointVector)]
     pub qd: Vec<f64>,
     /// The controller's integrated error `∫e dt`, rad·s (required for PID,
-    /// optional for PD).
+    /// optional for PD): the value the drive's law uses at its first sample
+    /// at or after `t_k`, before that sample's update.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<JointVector>)]
     pub integral: Option<Vec<f64>>,
+    /// Time from the drive's last sample to `t_k`, s, in `[0, T_s)`.
+    /// Required when the robot file's drive is not synchronised to the major
+    /// cycle (`controller.synchronised = false`); absent means 0, which is
+    /// the only phase a synchronised drive may state.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_phase: Option<f64>,
+}
+
+impl MeasuredState {
+    /// The state `q` (rad), `qd` (rad/s) with no integral and no sample
+    /// phase (a PD drive synchronised to the major cycle).
+    pub fn new(q: Vec<f64>, qd: Vec<f64>) -> Self {
+        MeasuredState {
+            q,
+            qd,
+            integral: None,
+            sample_phase: None,
+        }
+    }
+
+    /// The same state with the PID integrator `integral` (rad·s) the drive
+    /// uses at its first sample at or after `t_k`.
+    pub fn with_integral(self, integral: Option<Vec<f64>>) -> Self {
+        MeasuredState { integral, ..self }
+    }
+
+    /// The same state with the time from the drive's last sample to `t_k`,
+    /// `phase` (s).
+    pub fn with_sample_phase(self, phase: f64) -> Self {
+        MeasuredState {
+            sample_phase: Some(phase),
+            ..self
+        }
+    }
 }
 
 /// One candidate for `[t_k+1, t_k+2]`.

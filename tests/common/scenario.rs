@@ -24,11 +24,7 @@ pub fn request_along(
     let committed = m.slice(t0, t0 + cycle).unwrap();
     let follow = m.slice(t0 + cycle, t0 + 2.0 * cycle).unwrap();
     VerifyRequest {
-        state: MeasuredState {
-            q: s.q.clone(),
-            qd: s.qd.clone(),
-            integral: None,
-        },
+        state: MeasuredState::new(s.q.clone(), s.qd.clone()),
         state_uncertainty: None,
         committed,
         candidates: vec![Candidate::follow("follow", follow), Candidate::stop("stop")],

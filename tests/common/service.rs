@@ -64,6 +64,33 @@ pub async fn start(config: ServiceConfig) -> TestServer {
     start_with(config, true, false).await
 }
 
+/// Starts the service with `config`, the robot `model` (whose dynamics must
+/// be the PUMA's: the shared paper-grid table is injected) and waits until
+/// ready.
+pub async fn start_with_model(
+    config: ServiceConfig,
+    model: std::sync::Arc<reachguard::robot::RobotModel>,
+) -> TestServer {
+    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    let (_, table) = tokio::task::spawn_blocking(super::puma_table)
+        .await
+        .unwrap();
+    let server = Server::new(config).with_model(model).with_table(table);
+    let (tx, rx) = oneshot::channel::<()>();
+    let handle = tokio::spawn(server.run(listener, None, async {
+        let _ = rx.await;
+    }));
+    let s = TestServer {
+        addr,
+        rest_addr: addr,
+        stop: Some(tx),
+        handle: Some(handle),
+    };
+    wait_ready(&s).await;
+    s
+}
+
 /// Starts the service; `inject_table`: use the shared table (else the config's
 /// `table.path`/`table.grid`); `split`: REST on its own port.
 pub async fn start_with(config: ServiceConfig, inject_table: bool, split: bool) -> TestServer {

@@ -60,11 +60,12 @@ pub(super) fn request(
     proposals: &[&Proposal],
     human: &Human,
 ) -> VerifyRequest {
+    let state = MeasuredState::new(measured.state.0.clone(), measured.state.1.clone())
+        .with_integral(measured.integral.clone());
     VerifyRequest {
-        state: MeasuredState {
-            q: measured.state.0.clone(),
-            qd: measured.state.1.clone(),
-            integral: measured.integral.clone(),
+        state: match measured.sample_phase {
+            Some(phase) => state.with_sample_phase(phase),
+            None => state,
         },
         state_uncertainty: None,
         committed: committed.clone(),

@@ -31,6 +31,10 @@ pub(super) struct Measured {
     pub(super) state: (Vec<f64>, Vec<f64>),
     /// `∫e`, rad·s (PID only).
     pub(super) integral: Option<Vec<f64>>,
+    /// The time from the drive's last sample to `t_k`, s: stated (0, the
+    /// cell samples its drive at `t_k`) when the robot file says the drive
+    /// is not synchronised, absent otherwise.
+    pub(super) sample_phase: Option<f64>,
 }
 
 /// The physical side: what moves, what senses the person, what watches.
@@ -122,7 +126,12 @@ impl Physics {
         let state = (drive.measured().0.to_vec(), drive.measured().1.to_vec());
         let integral = (drive.model().controller.law == ControlLaw::Pid)
             .then(|| drive.integral_used().to_vec());
-        Measured { state, integral }
+        let sample_phase = (!drive.model().controller.synchronised).then_some(0.0);
+        Measured {
+            state,
+            integral,
+            sample_phase,
+        }
     }
 
     /// The human as the latched curtains report it at `t_k` (paper eq. 7),

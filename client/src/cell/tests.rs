@@ -117,6 +117,7 @@ fn plan(end: JointState, proposals: Vec<Proposal>) -> CyclePlan {
         measured: Measured {
             state: (Q.to_vec(), vec![0.0; 6]),
             integral: None,
+            sample_phase: None,
         },
         human: Human {
             light_curtains: Vec::new(),

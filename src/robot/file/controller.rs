@@ -1,13 +1,18 @@
 //! The robot file's `[controller]` and the state uncertainties checked and
 //! turned into a [`Controller`] and [`StateUncertainty`]s: positive gains, a
-//! stable PID (Routh–Hurwitz), non-negative model and measurement errors, and
-//! a minor cycle short enough for the sampled-data bound (`docs/maths.md` §3:
-//! it divides by `1 − Kv·T_s`). Each check names its field
+//! stable PID (Routh–Hurwitz), non-negative model error, a minor cycle short
+//! enough for the sampled-data bound (`docs/maths.md` §3: it divides by
+//! `1 − Kv·T_s`), the drive's delay, clock and filter, and its measurement,
+//! from which the measurement error is derived. Each check names its field
 //! (`controller.ki[2]`), in the order of the file.
 
 use super::check::Check;
 use super::schema::{FileController, FileUncertainty};
-use crate::robot::{ControlLaw, Controller, RobotFileError, StateUncertainty};
+use crate::interval::Interval;
+use crate::robot::{
+    ControlLaw, Controller, Measurement, RobotFileError, StateUncertainty, TorqueFilter,
+    VelocityEstimate,
+};
 
 /// The longest minor cycle a robot file may declare, s.
 pub const MAX_SAMPLE_TIME: f64 = 0.05;
@@ -30,8 +35,15 @@ pub(super) fn controller(
         ck.nonneg(fl, x)
     })?;
     let sample_time = sample_time(ck, c.sample_time, &kv)?;
-    let measurement_error =
-        state_uncertainty(ck, "controller.measurement_error", &c.measurement_error, n)?;
+    let timing = drive_timing(ck, c, sample_time)?;
+    if c.measurement_error.is_some() {
+        return Err(ck.fail(
+            "controller.measurement_error",
+            "replaced by [controller.measurement] (encoder_resolution and velocity), \
+             from which the error is derived",
+        ));
+    }
+    let measurement = measurement(ck, &c.measurement, n, sample_time)?;
     Ok(Controller {
         law: c.law,
         kp,
@@ -39,8 +51,117 @@ pub(super) fn controller(
         ki,
         model_error,
         sample_time,
-        measurement_error,
+        delay: timing.delay,
+        synchronised: timing.synchronised,
+        filter: timing.filter,
+        measurement_error: measurement_error(&measurement, sample_time),
+        measurement,
     })
+}
+
+/// The drive's timing as the file states it.
+struct Timing {
+    delay: u32,
+    synchronised: bool,
+    filter: TorqueFilter,
+}
+
+/// `delay`, `synchronised` and `filter` checked against the minor cycle
+/// `sample_time` (s): a continuous law (0) has no samples to delay or to
+/// misalign; a filter's time constant is finite and positive.
+fn drive_timing(
+    ck: &Check<'_>,
+    c: &FileController,
+    sample_time: f64,
+) -> Result<Timing, RobotFileError> {
+    if sample_time == 0.0 && c.delay != 0 {
+        return Err(ck.fail(
+            "controller.delay",
+            format!(
+                "must be 0 for a continuous law (sample_time = 0), got {}",
+                c.delay
+            ),
+        ));
+    }
+    if sample_time == 0.0 && !c.synchronised {
+        return Err(ck.fail(
+            "controller.synchronised",
+            "must be true for a continuous law (sample_time = 0): it has no sample clock",
+        ));
+    }
+    if let TorqueFilter::FirstOrder { time_constant } = c.filter {
+        ck.positive("controller.filter.first_order.time_constant", time_constant)?;
+    }
+    Ok(Timing {
+        delay: c.delay,
+        synchronised: c.synchronised,
+        filter: c.filter.clone(),
+    })
+}
+
+/// `[controller.measurement]` checked for `n` joints and the minor cycle
+/// `sample_time` (s): one non-negative encoder count per joint; a declared
+/// velocity bound per joint with its source, or a backward difference (which
+/// needs samples).
+fn measurement(
+    ck: &Check<'_>,
+    m: &Measurement,
+    n: usize,
+    sample_time: f64,
+) -> Result<Measurement, RobotFileError> {
+    let encoder_resolution = ck.per_joint(
+        "controller.measurement.encoder_resolution",
+        &m.encoder_resolution,
+        n,
+        |fl, x| ck.nonneg(fl, x),
+    )?;
+    let velocity = match &m.velocity {
+        VelocityEstimate::BackwardDifference if sample_time == 0.0 => {
+            return Err(ck.fail(
+                "controller.measurement.velocity",
+                "backward_difference needs a sampled drive (sample_time > 0)",
+            ));
+        }
+        VelocityEstimate::BackwardDifference => VelocityEstimate::BackwardDifference,
+        VelocityEstimate::Declared { error, source } => {
+            let error = ck.per_joint(
+                "controller.measurement.velocity.declared.error",
+                error,
+                n,
+                |fl, x| ck.nonneg(fl, x),
+            )?;
+            if source.trim().is_empty() {
+                return Err(ck.fail(
+                    "controller.measurement.velocity.declared.source",
+                    "must say where the bound comes from (a data sheet, a measurement)",
+                ));
+            }
+            VelocityEstimate::Declared {
+                error,
+                source: source.clone(),
+            }
+        }
+    };
+    Ok(Measurement {
+        encoder_resolution,
+        velocity,
+    })
+}
+
+/// The error of the state the drive's law sees, from its measurement `m`
+/// and minor cycle `sample_time` (s): a position within one count `r`; a
+/// velocity within the declared bound, or — backward difference — the
+/// quantisation `2r/T_s` of two readings (rounded up; the lag is not in it).
+fn measurement_error(m: &Measurement, sample_time: f64) -> StateUncertainty {
+    let q = m.encoder_resolution.clone();
+    let qd = match &m.velocity {
+        VelocityEstimate::Declared { error, .. } => error.clone(),
+        VelocityEstimate::BackwardDifference => q
+            .iter()
+            .map(|&r| (Interval::point(2.0 * r) / Interval::point(sample_time)).hi())
+            .collect(),
+    };
+    StateUncertainty { q, qd }
 }
 
 /// The integral gains: zeros for a PD law (which must not give them), and

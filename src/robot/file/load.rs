@@ -11,7 +11,8 @@
 //!
 //! The checks run in the order of the file — the header (links, name,
 //! gravity), each link (`link.rs`), the controller and the state uncertainty
-//! (`controller.rs`) — and the first failure is the error; then the
+//! (`controller.rs`; the state uncertainty at least the drive's measurement
+//! error) — and the first failure is the error; then the
 //! joint-space inertia matrix must be positive definite.
 
 use std::path::Path;
@@ -21,7 +22,7 @@ use super::controller::{controller, state_uncertainty};
 use super::error::RobotFileError;
 use super::link::LinkCheck;
 use super::schema::FileRobot;
-use crate::robot::{RobotModel, fnv1a64};
+use crate::robot::{RobotModel, StateUncertainty, fnv1a64};
 
 /// The largest number of joints a robot file may declare.
 pub const MAX_DOF: usize = 16;
@@ -74,6 +75,7 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
     }
     let controller = controller(&ck, &f.controller, n)?;
     let state_uncertainty = state_uncertainty(&ck, "state_uncertainty", &f.state_uncertainty, n)?;
+    at_least_the_drive_sees(&ck, &state_uncertainty, &controller.measurement_error)?;
     Ok(RobotModel {
         name: f.name,
         links,
@@ -83,6 +85,33 @@ fn validate(f: FileRobot, origin: &str) -> Result<RobotModel, RobotFileError> {
         state_uncertainty,
         source_hash: 0,
     })
+}
+
+/// `[state_uncertainty]`, the floor of a request's state uncertainty, at
+/// least the error of the state the drive's law sees (`measurement`) per
+/// joint: a request's state is read from the same encoders and estimator, so
+/// it is no better than the drive's own.
+fn at_least_the_drive_sees(
+    ck: &Check<'_>,
+    floor: &StateUncertainty,
+    measurement: &StateUncertainty,
+) -> Result<(), RobotFileError> {
+    for (name, given, least, unit) in [
+        ("q", &floor.q, &measurement.q, "rad"),
+        ("qd", &floor.qd, &measurement.qd, "rad/s"),
+    ] {
+        if let Some(j) = (0..given.len()).find(|&j| given[j] < least[j]) {
+            return Err(ck.fail(
+                format!("state_uncertainty.{name}[{j}]"),
+                format!(
+                    "must be at least the drive's measurement error {} {unit} \
+                     (from [controller.measurement]), got {}",
+                    least[j], given[j]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The number of links (1 to [`MAX_DOF`]), after the name (not empty) and

@@ -4,7 +4,7 @@
 
 use serde::Deserialize;
 
-use crate::robot::ControlLaw;
+use crate::robot::{ControlLaw, Measurement, TorqueFilter};
 
 /// The whole file: the robot's name, gravity (m/s²), the friction switch,
 /// `[controller]`, `[state_uncertainty]` and one `[[link]]` per joint.
@@ -20,8 +20,9 @@ pub(super) struct FileRobot {
     pub(super) link: Vec<FileLink>,
 }
 
-/// `[controller]`: the drive's computed-torque law, gains, model error and
-/// minor cycle.
+/// `[controller]`: the drive's computed-torque law, gains, model error,
+/// minor cycle, delay, clock, filter and measurement (every one required:
+/// an assumption of the proof is never a default).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FileController {
@@ -31,11 +32,16 @@ pub(super) struct FileController {
     pub(super) ki: Option<Vec<f64>>,
     pub(super) model_error: Vec<f64>,
     pub(super) sample_time: f64,
-    pub(super) measurement_error: FileUncertainty,
+    pub(super) delay: u32,
+    pub(super) synchronised: bool,
+    pub(super) filter: TorqueFilter,
+    pub(super) measurement: Measurement,
+    /// The key of older files, refused with a message saying what replaced it.
+    pub(super) measurement_error: Option<toml::Value>,
 }
 
 /// Half-widths of a state's error per joint: `q` (rad), `qd` (rad/s)
-/// (`[state_uncertainty]`, `controller.measurement_error`).
+/// (`[state_uncertainty]`).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct FileUncertainty {

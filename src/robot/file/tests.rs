@@ -34,15 +34,21 @@ fn the_first_bad_value_in_file_order_is_reported_word_for_word() {
     let bad_radius_3 = ("radius = 0.08", "radius = -0.08");
     let bad_kv = ("kv = [60.0, 60.0,", "kv = [60.0, -60.0,");
     let bad_cycle = ("sample_time = 0.004", "sample_time = 0.01");
+    let bad_continuous = ("sample_time = 0.004", "sample_time = 0.0");
+    let bad_delay = ("delay = 0", "delay = 1");
     let bad_measurement = (
-        "qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4] }",
-        "qd = [1e-4, 1e-4, -1e-4, 1e-4, 1e-4, 1e-4] }",
+        "velocity.declared.error = [1e-4, 1e-4, 1e-4,",
+        "velocity.declared.error = [1e-4, 1e-4, -1e-4,",
+    );
+    let bad_floor = (
+        "encoder_resolution = [1e-5, 1e-5, 1e-5, 1e-5,",
+        "encoder_resolution = [1e-5, 1e-5, 1e-5, 2e-5,",
     );
     let bad_state = (
         "qd = [1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   #",
         "qd = [1e-4, -1e-4, 1e-4, 1e-4, 1e-4, 1e-4]   #",
     );
-    let cases: [(&[(&str, &str)], &str); 10] = [
+    let cases: [(&[(&str, &str)], &str); 12] = [
         (&[bad_gravity, bad_name], "name: must not be empty"),
         (
             &[bad_mass_1, bad_gravity],
@@ -78,8 +84,18 @@ fn the_first_bad_value_in_file_order_is_reported_word_for_word() {
              got 0.6",
         ),
         (
+            &[bad_measurement, bad_continuous, bad_delay],
+            "controller.delay: must be 0 for a continuous law (sample_time = 0), got 1",
+        ),
+        (
             &[bad_state, bad_measurement],
-            "controller.measurement_error.qd[2]: must be finite and >= 0, got -0.0001",
+            "controller.measurement.velocity.declared.error[2]: must be finite and >= 0, \
+             got -0.0001",
+        ),
+        (
+            &[bad_floor],
+            "state_uncertainty.q[3]: must be at least the drive's measurement error 0.00002 \
+             rad (from [controller.measurement]), got 0.00001",
         ),
     ];
     for (edits, expected) in cases {

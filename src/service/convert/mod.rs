@@ -33,8 +33,10 @@
 //! * `sets` — `ReachableSet`, `LinkSet`;
 //! * `robot_info` — `RobotInfo` and its parts (`JointInfo`,
 //!   `ControllerInfo`, `VerifierInfo`, `BrakingConfig`, `TableSummary`);
+//! * `drive` — the controller's `TorqueFilter` and `DriveMeasurement`;
 //! * `tests` — round trips and refusals.
 
+mod drive;
 mod fields;
 mod human;
 mod request;

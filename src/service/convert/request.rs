@@ -10,11 +10,17 @@ use crate::verify::{Candidate, MeasuredState, Options, VerifyRequest};
 
 impl From<&MeasuredState> for pb::MeasuredState {
     fn from(s: &MeasuredState) -> Self {
-        let MeasuredState { q, qd, integral } = s;
+        let MeasuredState {
+            q,
+            qd,
+            integral,
+            sample_phase,
+        } = s;
         pb::MeasuredState {
             q: q.clone(),
             qd: qd.clone(),
             integral: joint_vector(integral),
+            sample_phase: *sample_phase,
         }
     }
 }
@@ -22,11 +28,17 @@ impl From<&MeasuredState> for pb::MeasuredState {
 impl TryFrom<pb::MeasuredState> for MeasuredState {
     type Error = ConvertError;
     fn try_from(m: pb::MeasuredState) -> Result<Self, ConvertError> {
-        let pb::MeasuredState { q, qd, integral } = m;
+        let pb::MeasuredState {
+            q,
+            qd,
+            integral,
+            sample_phase,
+        } = m;
         Ok(MeasuredState {
             q,
             qd,
             integral: joint_values(integral),
+            sample_phase,
         })
     }
 }

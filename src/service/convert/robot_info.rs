@@ -67,6 +67,10 @@ impl From<&ControllerInfo> for pb::ControllerInfo {
             model_error,
             sample_time,
             measurement_error,
+            delay,
+            synchronised,
+            filter,
+            measurement,
         } = c;
         pb::ControllerInfo {
             law: law_name(*law).to_string(),
@@ -76,6 +80,10 @@ impl From<&ControllerInfo> for pb::ControllerInfo {
             model_error: model_error.clone(),
             sample_time: *sample_time,
             measurement_error: Some(measurement_error.into()),
+            delay: *delay,
+            synchronised: *synchronised,
+            filter: Some(filter.into()),
+            measurement: Some(measurement.into()),
         }
     }
 }
@@ -91,6 +99,10 @@ impl TryFrom<pb::ControllerInfo> for ControllerInfo {
             model_error,
             sample_time,
             measurement_error,
+            delay,
+            synchronised,
+            filter,
+            measurement,
         } = m;
         let law = match law.as_str() {
             "pd" => ControlLaw::Pd,
@@ -107,6 +119,10 @@ impl TryFrom<pb::ControllerInfo> for ControllerInfo {
             model_error,
             sample_time,
             measurement_error: required("measurement_error", measurement_error)?,
+            delay,
+            synchronised,
+            filter: required("filter", filter)?,
+            measurement: required("measurement", measurement)?,
         })
     }
 }
