@@ -430,11 +430,11 @@ fn a_drive_off_the_assumed_one_leaves_the_sets() {
         control.tally.first
     );
     let timing = |phase, delay| TrueDrive {
-        timing: DriveTiming { phase, delay },
+        timing: Some(DriveTiming { phase, delay }),
         encoder: None,
     };
     let estimator = TrueDrive {
-        timing: DriveTiming::default(),
+        timing: None,
         encoder: Some(2e-5),
     };
     for (what, drive) in [

@@ -39,12 +39,13 @@ use crate::trajectory::{JointState, Trajectory};
 /// whether a sample is due, a join is passed or the end is reached.
 const TIME_TOLERANCE: f64 = 1e-12;
 
-/// When a clocked drive samples and when it applies what it computed. The
-/// verifier's model (`docs/maths.md` §3) is [`DriveTiming::default`]: a
-/// sample at `t = 0` (the request's `t_k`) and every `T_s` after, each torque
-/// applied at its own sample. Anything else is a drive the verifier has not
-/// been told about — what the Monte Carlo's mutation checks run, to show that
-/// the assumption matters (issue #26).
+/// When a clocked drive samples and when it applies what it computed. A loop
+/// starts on the robot file's drive ([`DriveTiming::stated`]: a sample at
+/// `t = 0`, the request's `t_k`, and every `T_s` after, each torque applied
+/// `controller.delay` samples after its own); [`ClosedLoop::with_timing`]
+/// runs another — a drive the verifier has not been told about, what the
+/// Monte Carlo's mutation checks run to show that the assumption matters
+/// (issue #26).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DriveTiming {
     /// How long before `t = 0` the drive's last sample was, s, in
@@ -56,6 +57,17 @@ pub struct DriveTiming {
     /// being applied; until `delay` samples have passed, the first torque
     /// computed is held.
     pub delay: usize,
+}
+
+impl DriveTiming {
+    /// The timing the robot file states for `controller`: samples from
+    /// `t = 0` (the loop's start is a sample), its `delay`.
+    pub fn stated(controller: &crate::robot::Controller) -> Self {
+        DriveTiming {
+            phase: 0.0,
+            delay: controller.delay as usize,
+        }
+    }
 }
 
 /// Which random streams feed the measurement noise and the disturbance.
@@ -179,6 +191,7 @@ impl ClosedLoop {
         schedule: Schedule,
     ) -> Self {
         let n = drive.model().dof();
+        let timing = DriveTiming::stated(&drive.model().controller);
         let source = DisturbanceSource::new(
             disturbance,
             &drive.model().controller.model_error,
@@ -197,13 +210,13 @@ impl ClosedLoop {
             next_sample: 0.0,
             measure_model_error: false,
             braked: false,
-            timing: DriveTiming::default(),
+            timing,
             pending: VecDeque::new(),
         }
     }
 
-    /// The drive samples and applies on `timing` instead of the verifier's
-    /// model (samples from `t = 0`, no delay).
+    /// The drive samples and applies on `timing` instead of the robot
+    /// file's ([`DriveTiming::stated`]).
     ///
     /// # Panics
     /// If `timing.phase` is not in `[0, T_s)` or the law is continuous
@@ -240,6 +253,11 @@ impl ClosedLoop {
     /// The drive.
     pub fn drive(&self) -> &Drive {
         &self.drive
+    }
+
+    /// When the drive samples and applies.
+    pub fn timing(&self) -> DriveTiming {
+        self.timing
     }
 
     /// The torque the drive applies now, N·m (held since the last sample; for

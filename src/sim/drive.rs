@@ -210,12 +210,20 @@ struct BackwardDifference {
     previous: Option<Vec<f64>>,
 }
 
+/// Whether the robot file says the drive estimates its velocity.
+fn model_estimates_velocity(model: &RobotModel) -> bool {
+    model.controller.measurement.velocity == crate::robot::VelocityEstimate::BackwardDifference
+}
+
 impl Drive {
-    /// A drive computing with `model` (its `controller` gives gains and
-    /// `sample_time`), measuring with `sensor`, executing `desired` from the
-    /// absolute time `start` (s); its integrator starts at zero.
+    /// A drive computing with `model` (its `controller` gives gains,
+    /// `sample_time` and how the velocity is measured: a
+    /// `backward_difference` drive estimates it, [`Drive::estimating_velocity`]),
+    /// measuring with `sensor`, executing `desired` from the absolute time
+    /// `start` (s); its integrator starts at zero.
     pub fn new(model: Arc<RobotModel>, sensor: Sensor, desired: Trajectory, start: f64) -> Self {
         let n = model.dof();
+        let estimates = model_estimates_velocity(&model);
         Drive {
             data: Data::new(&model),
             model,
@@ -228,7 +236,7 @@ impl Drive {
             qm: vec![0.0; n],
             qdm: vec![0.0; n],
             err: vec![0.0; n],
-            estimator: None,
+            estimator: estimates.then_some(BackwardDifference { previous: None }),
         }
     }
 
@@ -239,6 +247,12 @@ impl Drive {
     pub fn estimating_velocity(mut self) -> Self {
         self.estimator = Some(BackwardDifference { previous: None });
         self
+    }
+
+    /// Whether the velocity the law sees is a backward difference of the
+    /// measured positions (rather than measured within the sensor's bound).
+    pub fn estimates_velocity(&self) -> bool {
+        self.estimator.is_some()
     }
 
     /// The drive's model (gains, sample time, limits).

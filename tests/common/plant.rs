@@ -56,8 +56,9 @@ pub struct Run<'a> {
 /// default: nowhere).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TrueDrive {
-    /// When it samples and applies.
-    pub timing: DriveTiming,
+    /// When it samples and applies (`None`: as the robot file states,
+    /// `DriveTiming::stated`).
+    pub timing: Option<DriveTiming>,
     /// `Some(r)`: positions quantised to an encoder of resolution `r` (rad)
     /// and the velocity by backward difference of them; `None`: positions and
     /// velocities measured within the declared bound.
@@ -96,8 +97,10 @@ pub fn simulate(run: &Run<'_>, rng: Rng, mut observe: impl FnMut(&Sample)) {
         run.disturbance,
         Randomness::Shared(rng),
         schedule,
-    )
-    .with_timing(run.drive.timing);
+    );
+    if let Some(timing) = run.drive.timing {
+        closed_loop = closed_loop.with_timing(timing);
+    }
     closed_loop
         .run(|lp, point| {
             observe(&Sample {

@@ -168,3 +168,36 @@ fn a_phase_of_a_whole_sample_time_is_refused() {
         delay: 0,
     });
 }
+
+#[test]
+fn the_loop_runs_the_drive_its_robot_file_states() {
+    let desired = rest_to_rest(&A, &B, 0.5).unwrap();
+    let schedule = Schedule::Clocked {
+        grid: 5e-4,
+        end: 0.01,
+    };
+    let lp = exact_loop(0.004, desired.clone(), schedule);
+    assert_eq!(lp.timing(), DriveTiming::default());
+    assert!(!lp.drive().estimates_velocity());
+    let mut model = RobotModel::puma560();
+    model.controller.delay = 1;
+    model.controller.measurement.velocity = crate::robot::VelocityEstimate::BackwardDifference;
+    let model = Arc::new(model);
+    let drive = Drive::new(model.clone(), Sensor::exact(6), desired, 0.0);
+    let plant = Plant::new(model, &A, &[0.05; 6]);
+    let lp = ClosedLoop::new(
+        plant,
+        drive,
+        DisturbanceKind::Zero,
+        Randomness::Shared(Rng::new(1)),
+        schedule,
+    );
+    assert_eq!(
+        lp.timing(),
+        DriveTiming {
+            phase: 0.0,
+            delay: 1
+        }
+    );
+    assert!(lp.drive().estimates_velocity());
+}
