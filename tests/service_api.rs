@@ -8,7 +8,7 @@
 mod common;
 
 use common::scenario::{curtain_x, master, request_along};
-use common::service::{TestServer, config, start};
+use common::service::{TestServer, config, rest_verify, start};
 use reachguard::service::proto::v1 as pb;
 use reachguard::service::proto::v1::verifier_client::VerifierClient;
 use reachguard::verify::{VerifyRequest, VerifyResponse};
@@ -55,18 +55,6 @@ fn scenarios() -> Vec<(&'static str, VerifyRequest)> {
 fn without_time(mut r: VerifyResponse) -> VerifyResponse {
     r.compute_us = 0;
     r
-}
-
-async fn rest_verify(s: &TestServer, body: String) -> (u16, Value) {
-    let r = reqwest::Client::new()
-        .post(s.url("/v1/verify"))
-        .header("content-type", "application/json")
-        .body(body)
-        .send()
-        .await
-        .unwrap();
-    let status = r.status().as_u16();
-    (status, r.json().await.unwrap())
 }
 
 /// A gRPC client; responses with sets can be several MB.

@@ -11,7 +11,7 @@ mod common;
 use std::sync::Arc;
 
 use common::scenario::{curtain_x, master, request_along};
-use common::service::{TestServer, config, start, start_with_model};
+use common::service::{TestServer, config, rest_verify, start, start_with_model};
 use reachguard::robot::RobotModel;
 use reachguard::service::Server;
 use reachguard::service::proto::v1 as pb;
@@ -24,15 +24,8 @@ fn request() -> VerifyRequest {
     request_along(&m, 0.5, 0.1, vec![curtain_x(2.0)], false)
 }
 
-async fn rest_verify(s: &TestServer, req: &VerifyRequest) -> (u16, Value) {
-    let r = reqwest::Client::new()
-        .post(s.url("/v1/verify"))
-        .json(req)
-        .send()
-        .await
-        .unwrap();
-    let status = r.status().as_u16();
-    (status, r.json().await.unwrap())
+async fn verify(s: &TestServer, req: &VerifyRequest) -> (u16, Value) {
+    rest_verify(s, serde_json::to_string(req).unwrap()).await
 }
 
 async fn get(s: &TestServer, path: &str) -> Value {
@@ -67,7 +60,7 @@ async fn a_drive_off_the_major_cycle_must_state_its_phase() {
     // absent: refused, naming the field, over both encodings
     let req = request();
     assert_eq!(req.state.sample_phase, None);
-    let (status, body) = rest_verify(&s, &req).await;
+    let (status, body) = verify(&s, &req).await;
     assert_eq!(status, 400, "{body}");
     assert_eq!(body["field"], "state.sample_phase", "{body}");
     assert!(
@@ -88,7 +81,7 @@ async fn a_drive_off_the_major_cycle_must_state_its_phase() {
     // a phase of 0: verified, as the synchronised drive's request
     let mut at_zero = req.clone();
     at_zero.state.sample_phase = Some(0.0);
-    let (status, body) = rest_verify(&s, &at_zero).await;
+    let (status, body) = verify(&s, &at_zero).await;
     assert_eq!(status, 200, "{body}");
     let unsync: VerifyResponse = serde_json::from_value(body).unwrap();
     let grpc = client
@@ -102,7 +95,7 @@ async fn a_drive_off_the_major_cycle_must_state_its_phase() {
     for phase in [1e-6, 0.002, 0.004 - 1e-9] {
         let mut off = req.clone();
         off.state.sample_phase = Some(phase);
-        let (status, body) = rest_verify(&s, &off).await;
+        let (status, body) = verify(&s, &off).await;
         assert_eq!(status, 400, "{phase}: {body}");
         assert_eq!(body["field"], "state.sample_phase");
         assert!(
@@ -114,7 +107,7 @@ async fn a_drive_off_the_major_cycle_must_state_its_phase() {
 
     // the synchronised PUMA answers the same request (phase absent) alike
     let sync = start(config(&[])).await;
-    let (status, body) = rest_verify(&sync, &req).await;
+    let (status, body) = verify(&sync, &req).await;
     assert_eq!(status, 200, "{body}");
     let mut same: VerifyResponse = serde_json::from_value(body).unwrap();
     let mut unsync = unsync;

@@ -123,6 +123,19 @@ pub async fn start_with(config: ServiceConfig, inject_table: bool, split: bool) 
     s
 }
 
+/// `POST /v1/verify` with the JSON `body`: the status and the JSON answer.
+pub async fn rest_verify(s: &TestServer, body: String) -> (u16, serde_json::Value) {
+    let r = reqwest::Client::new()
+        .post(s.url("/v1/verify"))
+        .header("content-type", "application/json")
+        .body(body)
+        .send()
+        .await
+        .unwrap();
+    let status = r.status().as_u16();
+    (status, r.json().await.unwrap())
+}
+
 /// Polls `/readyz` until 200 (at most 120 s: a table build in a debug test).
 pub async fn wait_ready(s: &TestServer) {
     let client = reqwest::Client::new();
