@@ -35,7 +35,7 @@ pub(super) fn controller(
         ck.nonneg(fl, x)
     })?;
     let sample_time = sample_time(ck, c.sample_time, &kv)?;
-    let timing = drive_timing(ck, c, sample_time)?;
+    check_timing(ck, c, sample_time)?;
     if c.measurement_error.is_some() {
         return Err(ck.fail(
             "controller.measurement_error",
@@ -51,29 +51,22 @@ pub(super) fn controller(
         ki,
         model_error,
         sample_time,
-        delay: timing.delay,
-        synchronised: timing.synchronised,
-        filter: timing.filter,
+        delay: c.delay,
+        synchronised: c.synchronised,
+        filter: c.filter.clone(),
         measurement_error: measurement_error(&measurement, sample_time),
         measurement,
     })
 }
 
-/// The drive's timing as the file states it.
-struct Timing {
-    delay: u32,
-    synchronised: bool,
-    filter: TorqueFilter,
-}
-
 /// `delay`, `synchronised` and `filter` checked against the minor cycle
 /// `sample_time` (s): a continuous law (0) has no samples to delay or to
 /// misalign; a filter's time constant is finite and positive.
-fn drive_timing(
+fn check_timing(
     ck: &Check<'_>,
     c: &FileController,
     sample_time: f64,
-) -> Result<Timing, RobotFileError> {
+) -> Result<(), RobotFileError> {
     if sample_time == 0.0 && c.delay != 0 {
         return Err(ck.fail(
             "controller.delay",
@@ -92,11 +85,7 @@ fn drive_timing(
     if let TorqueFilter::FirstOrder { time_constant } = c.filter {
         ck.positive("controller.filter.first_order.time_constant", time_constant)?;
     }
-    Ok(Timing {
-        delay: c.delay,
-        synchronised: c.synchronised,
-        filter: c.filter.clone(),
-    })
+    Ok(())
 }
 
 /// `[controller.measurement]` checked for `n` joints and the minor cycle
